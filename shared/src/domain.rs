@@ -1,0 +1,288 @@
+//! A domain is one isolated agv system on a host: its own iceoryx2 prefix
+//! (shared-memory names) and root path (service and node directories). Two
+//! domains never see each other's samples, which is what lets tests run in
+//! parallel and several systems share a host.
+//!
+//! Layout for domain `NAME` (runtime dir `/dev/shm` unless `AGV_RUNTIME_DIR`
+//! says otherwise; tmpfs, because iceoryx2's node liveness uses file locks
+//! there on every discovery):
+//! * shared memory `/dev/shm/agv.NAME.*`
+//! * root directory `<runtime dir>/agv.NAME/` (owner-only)
+//!
+//! Shared memory is owner read/write only unless agv is built with the
+//! `world-accessible-shm` feature (iceoryx2's `dev_permissions`).
+use iceoryx2::config::Config;
+use iceoryx2::prelude::*;
+use iceoryx2::node::NodeView;
+use iceoryx2::prelude::{FileName, Path as IoxPath};
+use std::os::unix::fs::DirBuilderExt;
+use std::path::{Path, PathBuf};
+
+/// The domain used when none is given.
+pub const DEFAULT_DOMAIN: &str = "agv";
+/// Longest domain name: shared-memory names have a length limit.
+pub const MAX_DOMAIN_LEN: usize = 48;
+/// Environment variable that moves the root directories.
+pub const RUNTIME_DIR_ENV: &str = "AGV_RUNTIME_DIR";
+const SHM_DIR: &str = "/dev/shm";
+
+/// Why a domain cannot be used or cleaned.
+#[derive(Debug, thiserror::Error)]
+pub enum DomainError {
+    /// The name has characters other than ASCII letters, digits, `_`, `-`.
+    #[error("invalid domain name {name:?}: use 1 to {MAX_DOMAIN_LEN} ASCII letters, digits, '_' or '-'")]
+    InvalidName {
+        /// The offending name.
+        name: String,
+    },
+    /// The root directory could not be created.
+    #[error("cannot create domain directory {path}: {source}")]
+    CreateDir {
+        /// The directory.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Live processes still use the domain.
+    #[error("domain {domain} is in use by {alive} live node(s) (pids {pids:?}); stop them or use --force")]
+    InUse {
+        /// The domain.
+        domain: String,
+        /// Live nodes.
+        alive: usize,
+        /// Their process ids.
+        pids: Vec<u32>,
+    },
+    /// A file could not be removed.
+    #[error("cannot remove {path}: {source}")]
+    Remove {
+        /// The file or directory.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// iceoryx2 refused a path or name.
+    #[error("iceoryx2 rejected {what} {value:?}")]
+    Iceoryx {
+        /// Which setting.
+        what: &'static str,
+        /// Its value.
+        value: String,
+    },
+}
+
+/// What `clean` did.
+#[derive(Debug, Default, Clone, PartialEq, Eq)]
+pub struct CleanReport {
+    /// Dead nodes whose resources iceoryx2 removed.
+    pub dead_nodes_cleaned: usize,
+    /// Live nodes present (only with `force`).
+    pub alive_nodes: usize,
+    /// Files and directories removed afterwards.
+    pub files_removed: usize,
+}
+
+/// An isolated agv system.
+#[derive(Debug, Clone)]
+pub struct Domain {
+    name: String,
+    root: PathBuf,
+    config: Config,
+}
+
+impl Domain {
+    /// The domain `name`, with its root under the runtime directory.
+    pub fn new(name: &str) -> Result<Self, DomainError> {
+        let runtime = std::env::var_os(RUNTIME_DIR_ENV)
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(SHM_DIR));
+        Self::with_runtime_dir(name, &runtime)
+    }
+
+    /// The domain `name` with its root directory under `runtime_dir`.
+    pub fn with_runtime_dir(name: &str, runtime_dir: &Path) -> Result<Self, DomainError> {
+        let valid = !name.is_empty()
+            && name.len() <= MAX_DOMAIN_LEN
+            && name
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+        if !valid {
+            return Err(DomainError::InvalidName {
+                name: name.to_owned(),
+            });
+        }
+        let root = runtime_dir.join(format!("agv.{name}"));
+        let mut config = Config::default();
+        let prefix = shm_prefix(name);
+        config.global.prefix =
+            FileName::new(prefix.as_bytes()).map_err(|_| DomainError::Iceoryx {
+                what: "prefix",
+                value: prefix.clone(),
+            })?;
+        let root_text = format!("{}/", root.display());
+        let root_path =
+            IoxPath::new(root_text.as_bytes()).map_err(|_| DomainError::Iceoryx {
+                what: "root path",
+                value: root_text.clone(),
+            })?;
+        config.global.set_root_path(&root_path);
+        Ok(Self {
+            name: name.to_owned(),
+            root,
+            config,
+        })
+    }
+
+    /// The domain's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The iceoryx2 configuration every process of this domain uses.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The root directory (services and nodes).
+    pub fn root_dir(&self) -> &Path {
+        &self.root
+    }
+
+    /// Creates a node in this domain; `node_name` is a label for tools.
+    pub fn node(&self, node_name: &str) -> Result<Node<ipc::Service>, crate::transport::TransportError> {
+        self.ensure_root()
+            .map_err(|e| crate::transport::TransportError::Node {
+                domain: self.name.clone(),
+                cause: e.to_string(),
+            })?;
+        let node_name = NodeName::new(node_name).map_err(|e| {
+            crate::transport::TransportError::Node {
+                domain: self.name.clone(),
+                cause: format!("node name {node_name:?}: {e:?}"),
+            }
+        })?;
+        NodeBuilder::new()
+            .name(&node_name)
+            .config(&self.config)
+            // The services handle SIGINT/SIGTERM themselves through
+            // `Node::wait` and the wait loop.
+            .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+            .create::<ipc::Service>()
+            .map_err(|e| crate::transport::TransportError::Node {
+                domain: self.name.clone(),
+                cause: format!("{e:?}"),
+            })
+    }
+
+    /// Creates the root directory, owner-only, if it is missing.
+    pub fn ensure_root(&self) -> Result<(), DomainError> {
+        std::fs::DirBuilder::new()
+            .recursive(true)
+            .mode(0o700)
+            .create(&self.root)
+            .map_err(|source| DomainError::CreateDir {
+                path: self.root.clone(),
+                source,
+            })
+    }
+
+    /// Everything this domain has on the file system: shared-memory objects
+    /// and the root directory. Empty after a complete clean.
+    pub fn leftovers(&self) -> Vec<PathBuf> {
+        let prefix = shm_prefix(&self.name);
+        let mut found: Vec<PathBuf> = std::fs::read_dir(SHM_DIR)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+            .map(|e| e.path())
+            .collect();
+        if self.root.exists() {
+            found.push(self.root.clone());
+        }
+        found.sort();
+        found
+    }
+
+    /// The process ids of the live nodes in this domain.
+    pub fn live_pids(&self) -> Vec<u32> {
+        let mut pids = Vec::new();
+        if !self.root.exists() {
+            return pids;
+        }
+        let _ = Node::<ipc::Service>::list(&self.config, |state| {
+            if let NodeState::Alive(view) = state {
+                if let Some(details) = view.details() {
+                    pids.push(details.process_id().value() as u32);
+                }
+            }
+            CallbackProgression::Continue
+        });
+        pids
+    }
+
+    /// Removes the domain's shared memory completely: first iceoryx2's own
+    /// cleanup of dead nodes, then every remaining file of the domain.
+    /// Refuses while live nodes use it, unless `force`.
+    pub fn clean(&self, force: bool) -> Result<CleanReport, DomainError> {
+        let mut report = CleanReport::default();
+        if self.root.exists() {
+            let pids = self.live_pids();
+            report.alive_nodes = pids.len();
+            if !pids.is_empty() && !force {
+                return Err(DomainError::InUse {
+                    domain: self.name.clone(),
+                    alive: pids.len(),
+                    pids,
+                });
+            }
+            report.dead_nodes_cleaned = crate::transport::cleanup_dead_nodes(self).cleaned;
+        }
+        for path in self.leftovers() {
+            let removed = if path.is_dir() {
+                std::fs::remove_dir_all(&path)
+            } else {
+                std::fs::remove_file(&path)
+            };
+            match removed {
+                Ok(()) => report.files_removed += 1,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(source) => return Err(DomainError::Remove { path, source }),
+            }
+        }
+        Ok(report)
+    }
+}
+
+/// Shared-memory names of domain `name` start with this. The trailing dot
+/// cannot occur in a domain name, so `agv.a.` never matches domain `a_b`.
+fn shm_prefix(name: &str) -> String {
+    format!("agv.{name}.")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn domain_names_are_checked() {
+        for bad in ["", "a.b", "a/b", "with space", "ü", &"x".repeat(MAX_DOMAIN_LEN + 1)] {
+            assert!(
+                matches!(Domain::new(bad), Err(DomainError::InvalidName { .. })),
+                "{bad:?} accepted"
+            );
+        }
+        for good in ["agv", "test_1-a", "X"] {
+            assert_eq!(Domain::new(good).map(|d| d.name().to_owned()).ok(), Some(good.to_owned()));
+        }
+    }
+
+    #[test]
+    fn domains_differ_in_prefix_and_root() {
+        let a = Domain::new("a").expect("a");
+        let ab = Domain::new("a_b").expect("a_b");
+        assert_ne!(a.config().global.prefix, ab.config().global.prefix);
+        assert_ne!(a.root_dir(), ab.root_dir());
+        assert!(!shm_prefix("a_b").starts_with(&shm_prefix("a")));
+    }
+}

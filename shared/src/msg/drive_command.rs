@@ -1,0 +1,46 @@
+//! What the planner asks the wheel loop to do.
+use super::{Header, sample, wire_enum};
+use iceoryx2::prelude::ZeroCopySend;
+use serde::{Deserialize, Serialize};
+
+wire_enum! {
+    /// The command's intent. Zero is `Stop`, so a zeroed sample is safe.
+    DriveMode {
+        /// Controlled stop at the configured deceleration.
+        Stop = 0 => "stop",
+        /// Track the speed and heading references.
+        Drive = 1 => "drive",
+        /// Stop as hard as the drive allows.
+        Emergency = 2 => "emergency",
+    }
+}
+
+/// Speed and heading reference, as in the thesis (Ch. 3).
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
+#[repr(C)]
+#[type_name("agv::DriveCommand.v1")]
+pub struct DriveCommand {
+    /// Sequence number and when the command was decided.
+    pub header: Header,
+    /// After this the wheel loop treats the command as missing and stops, ns.
+    pub valid_until_ns: u64,
+    /// Stamp of the newest input (scan) the decision was based on, ns; for
+    /// end-to-end latency.
+    pub source_stamp_ns: u64,
+    /// Forward speed reference, m/s.
+    pub speed_mps: f32,
+    /// Heading reference in the world frame, rad.
+    pub heading_rad: f32,
+    /// [`DriveMode`] as `u8`.
+    pub mode: u8,
+    /// Explicit padding.
+    pub _reserved: [u8; 7],
+}
+sample!(DriveCommand, "agv::DriveCommand.v1", size = 48, align = 8);
+
+impl DriveCommand {
+    /// The mode; an unknown byte reads as an emergency stop.
+    pub fn mode(&self) -> DriveMode {
+        DriveMode::try_from(self.mode).unwrap_or(DriveMode::Emergency)
+    }
+}

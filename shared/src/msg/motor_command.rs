@@ -1,0 +1,24 @@
+//! Voltages from the wheel loop to the motor driver (the plant in sim).
+use super::{Header, sample};
+use iceoryx2::prelude::ZeroCopySend;
+use serde::{Deserialize, Serialize};
+
+/// Per-wheel motor voltage. The driver drops to 0 V when these stop coming.
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
+#[repr(C)]
+#[type_name("agv::MotorCommand.v1")]
+pub struct MotorCommand {
+    /// Sequence number and the control cycle's time.
+    pub header: Header,
+    /// After this the driver applies 0 V, ns.
+    pub valid_until_ns: u64,
+    /// Left motor voltage, V.
+    pub left_v: f32,
+    /// Right motor voltage, V.
+    pub right_v: f32,
+    /// 0 = motors disabled (0 V whatever the voltages say).
+    pub enabled: u8,
+    /// Explicit padding.
+    pub _reserved: [u8; 7],
+}
+sample!(MotorCommand, "agv::MotorCommand.v1", size = 40, align = 8);

@@ -1,0 +1,309 @@
+//! The thesis vehicle (Table 5.1) and motor (Table 5.2) as typed defaults,
+//! overridable from a TOML file. Parsing is two stages: serde reads the file
+//! strictly (unknown keys are errors, so a misspelt key is never silently
+//! ignored), then [`Params::validate`] checks each value, so every error names
+//! the file, the key and the reason.
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A parameter file that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {key}: {reason}")]
+pub struct ParamsError {
+    /// The file (or `<defaults>`).
+    pub file: PathBuf,
+    /// The key, dotted (`vehicle.wheel_radius_m`); `<file>` when the file as
+    /// a whole is unreadable.
+    pub key: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+/// Geometry and limits of the vehicle (thesis Table 5.1, Fig. 5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleParams {
+    /// Driving wheel radius r, m.
+    pub wheel_radius_m: f64,
+    /// Castor wheel radius, m.
+    pub castor_radius_m: f64,
+    /// Distance from each driving wheel to the centre l, m (track = 2 l).
+    pub half_track_m: f64,
+    /// Distance from the axle to the castors p, m.
+    pub castor_offset_m: f64,
+    /// Footprint length, centred on the axle midpoint, m.
+    pub footprint_length_m: f64,
+    /// Footprint width, m.
+    pub footprint_width_m: f64,
+    /// Top speed, m/s.
+    pub max_speed_mps: f64,
+    /// Acceleration limit, m/s^2 (thesis: 0 to 0.25 m/s in 2 s).
+    pub max_accel_mps2: f64,
+    /// Deceleration of a controlled stop, m/s^2.
+    pub stop_decel_mps2: f64,
+    /// Turn-rate limit, rad/s.
+    pub max_turn_rate_radps: f64,
+}
+
+impl Default for VehicleParams {
+    fn default() -> Self {
+        Self {
+            wheel_radius_m: 0.075,
+            castor_radius_m: 0.04,
+            half_track_m: 0.30,
+            castor_offset_m: 0.40,
+            footprint_length_m: 1.0,
+            footprint_width_m: 0.6,
+            max_speed_mps: 0.5,
+            max_accel_mps2: 0.125,
+            stop_decel_mps2: 0.5,
+            max_turn_rate_radps: 0.6,
+        }
+    }
+}
+
+/// The BLDC motor and gear (thesis Table 5.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MotorParams {
+    /// Rated (supply) voltage; the controller saturates here, V.
+    pub rated_voltage_v: f64,
+    /// Rated output, W.
+    pub rated_power_w: f64,
+    /// Rated current, A.
+    pub rated_current_a: f64,
+    /// Rated speed, rpm.
+    pub rated_speed_rpm: f64,
+    /// Voltage (back-emf) constant k_e, V per 1000 rpm.
+    pub voltage_constant_v_per_krpm: f64,
+    /// Torque constant k_t, N m/A.
+    pub torque_constant_nm_per_a: f64,
+    /// Rotor inertia J, kg m^2.
+    pub rotor_inertia_kgm2: f64,
+    /// Armature resistance R, ohm.
+    pub armature_resistance_ohm: f64,
+    /// Armature inductance L, H.
+    pub armature_inductance_h: f64,
+    /// Mechanical time constant tau_m, s.
+    pub mechanical_time_constant_s: f64,
+    /// Electrical time constant tau_e, s.
+    pub electrical_time_constant_s: f64,
+    /// Gear ratio N (wheel turns per motor turn).
+    pub gear_ratio: f64,
+}
+
+impl Default for MotorParams {
+    fn default() -> Self {
+        Self {
+            rated_voltage_v: 24.0,
+            rated_power_w: 200.0,
+            rated_current_a: 11.9,
+            rated_speed_rpm: 3000.0,
+            voltage_constant_v_per_krpm: 14.8,
+            torque_constant_nm_per_a: 0.137,
+            rotor_inertia_kgm2: 0.24e-3,
+            armature_resistance_ohm: 0.9,
+            armature_inductance_h: 0.9e-3,
+            mechanical_time_constant_s: 0.010,
+            electrical_time_constant_s: 0.0011,
+            gear_ratio: 1.0 / 24.0,
+        }
+    }
+}
+
+impl MotorParams {
+    /// a0 = 1 / (tau_m tau_e) of G(s) = b0 / (s^2 + a1 s + a0) (thesis Ch. 5.1.1).
+    pub fn a0(&self) -> f64 {
+        1.0 / (self.mechanical_time_constant_s * self.electrical_time_constant_s)
+    }
+    /// a1 = 1 / tau_e.
+    pub fn a1(&self) -> f64 {
+        1.0 / self.electrical_time_constant_s
+    }
+    /// b0 = N / (k_e tau_m tau_e), with k_e in V/rpm as the thesis computes
+    /// it (14.8 V/krpm = 0.0148): 255937 for the thesis motor. The thesis'
+    /// units do not reconcile; the wheel loop documents its reading.
+    pub fn b0(&self) -> f64 {
+        self.gear_ratio
+            / ((self.voltage_constant_v_per_krpm / 1000.0)
+                * self.mechanical_time_constant_s
+                * self.electrical_time_constant_s)
+    }
+}
+
+/// All parameters of one vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Vehicle geometry and limits.
+    pub vehicle: VehicleParams,
+    /// Motor and gear.
+    pub motor: MotorParams,
+}
+
+impl Params {
+    /// Reads and validates `path`.
+    pub fn load(path: &Path) -> Result<Self, ParamsError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ParamsError {
+            file: path.to_owned(),
+            key: "<file>".into(),
+            reason: e.to_string(),
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parses and validates `text`; `file` is only used in errors.
+    pub fn from_toml(text: &str, file: &Path) -> Result<Self, ParamsError> {
+        let params: Params = toml::from_str(text).map_err(|e| {
+            let before = e.span().map(|s| &text[..s.start.min(text.len())]);
+            let at = before.map_or(String::new(), |b| {
+                format!(" (line {})", b.matches('\n').count() + 1)
+            });
+            let table = before.and_then(enclosing_table);
+            let key = unknown_key(e.message()).map(|k| match table {
+                Some(t) => format!("{t}.{k}"),
+                None => k,
+            });
+            ParamsError {
+                file: file.to_owned(),
+                key: key.unwrap_or_else(|| table.unwrap_or("<file>").to_owned()),
+                reason: format!("{}{at}", e.message().trim()),
+            }
+        })?;
+        params.validate(file)?;
+        Ok(params)
+    }
+
+    /// Checks every value: finite, positive, and consistent.
+    pub fn validate(&self, file: &Path) -> Result<(), ParamsError> {
+        let v = &self.vehicle;
+        let m = &self.motor;
+        let positive: [(&str, f64); 22] = [
+            ("vehicle.wheel_radius_m", v.wheel_radius_m),
+            ("vehicle.castor_radius_m", v.castor_radius_m),
+            ("vehicle.half_track_m", v.half_track_m),
+            ("vehicle.castor_offset_m", v.castor_offset_m),
+            ("vehicle.footprint_length_m", v.footprint_length_m),
+            ("vehicle.footprint_width_m", v.footprint_width_m),
+            ("vehicle.max_speed_mps", v.max_speed_mps),
+            ("vehicle.max_accel_mps2", v.max_accel_mps2),
+            ("vehicle.stop_decel_mps2", v.stop_decel_mps2),
+            ("vehicle.max_turn_rate_radps", v.max_turn_rate_radps),
+            ("motor.rated_voltage_v", m.rated_voltage_v),
+            ("motor.rated_power_w", m.rated_power_w),
+            ("motor.rated_current_a", m.rated_current_a),
+            ("motor.rated_speed_rpm", m.rated_speed_rpm),
+            ("motor.voltage_constant_v_per_krpm", m.voltage_constant_v_per_krpm),
+            ("motor.torque_constant_nm_per_a", m.torque_constant_nm_per_a),
+            ("motor.rotor_inertia_kgm2", m.rotor_inertia_kgm2),
+            ("motor.armature_resistance_ohm", m.armature_resistance_ohm),
+            ("motor.armature_inductance_h", m.armature_inductance_h),
+            ("motor.mechanical_time_constant_s", m.mechanical_time_constant_s),
+            ("motor.electrical_time_constant_s", m.electrical_time_constant_s),
+            ("motor.gear_ratio", m.gear_ratio),
+        ];
+        let fail = |key: &str, reason: String| ParamsError {
+            file: file.to_owned(),
+            key: key.to_owned(),
+            reason,
+        };
+        for (key, value) in positive {
+            if !value.is_finite() || value <= 0.0 {
+                return Err(fail(key, format!("must be a positive number, got {value}")));
+            }
+        }
+        if v.footprint_width_m < 2.0 * v.half_track_m - 1e-9 {
+            return Err(fail(
+                "vehicle.footprint_width_m",
+                format!(
+                    "{} m is narrower than the track (2 x half_track_m = {} m)",
+                    v.footprint_width_m,
+                    2.0 * v.half_track_m
+                ),
+            ));
+        }
+        if m.gear_ratio > 1.0 {
+            return Err(fail(
+                "motor.gear_ratio",
+                format!("{} is a step-up; expected wheel/motor turns <= 1", m.gear_ratio),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The `[table]` a position in the file is in.
+fn enclosing_table(before: &str) -> Option<&str> {
+    // Only whole lines: the error's own line may be the header itself.
+    let (whole_lines, _) = before.rsplit_once('\n')?;
+    whole_lines
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim())
+}
+
+/// toml reports unknown keys as "unknown field `name`, expected ...".
+fn unknown_key(message: &str) -> Option<String> {
+    let rest = message.split("unknown field `").nth(1)?;
+    Some(rest.split('`').next()?.to_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Params, ParamsError> {
+        Params::from_toml(text, Path::new("test.toml"))
+    }
+
+    #[test]
+    fn defaults_are_the_thesis_vehicle_and_motor() {
+        let p = Params::default();
+        assert_eq!(p.vehicle.wheel_radius_m, 0.075);
+        assert_eq!(p.vehicle.half_track_m, 0.30);
+        assert_eq!(p.vehicle.castor_offset_m, 0.40);
+        assert_eq!((p.vehicle.footprint_length_m, p.vehicle.footprint_width_m), (1.0, 0.6));
+        assert!(p.validate(Path::new("<defaults>")).is_ok());
+        // Ch. 5.1.1: a0 = 90909, a1 = 909, b0 = 255937 (rounded in the thesis).
+        assert!((p.motor.a0() - 90909.09).abs() < 0.01);
+        assert!((p.motor.a1() - 909.09).abs() < 0.01);
+        assert!((p.motor.b0() - 255_937.0).abs() < 1.0, "{}", p.motor.b0());
+    }
+
+    #[test]
+    fn empty_file_gives_defaults_and_overrides_apply() {
+        assert_eq!(parse(""), Ok(Params::default()));
+        let p = parse("[vehicle]\nwheel_radius_m = 0.1\n").expect("valid");
+        assert_eq!(p.vehicle.wheel_radius_m, 0.1);
+        assert_eq!(p.motor, MotorParams::default());
+    }
+
+    #[test]
+    fn misspelt_key_is_rejected_by_name() {
+        let e = parse("[vehicle]\nwheel_radis_m = 0.1\n").expect_err("typo");
+        assert_eq!(e.key, "vehicle.wheel_radis_m");
+        assert!(e.reason.contains("line 2"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("test.toml: vehicle.wheel_radis_m: unknown field"),
+            "{e}"
+        );
+        let e = parse("[vehicel]\n").expect_err("typo in table");
+        assert_eq!(e.key, "vehicel");
+    }
+
+    #[test]
+    fn bad_values_name_the_key_and_reason() {
+        let e = parse("[motor]\ngear_ratio = -1.0\n").expect_err("negative");
+        assert_eq!(e.key, "motor.gear_ratio");
+        assert!(e.reason.contains("positive"), "{e}");
+        let e = parse("[vehicle]\nfootprint_width_m = 0.5\n").expect_err("narrow");
+        assert_eq!(e.key, "vehicle.footprint_width_m");
+        let e = parse("[vehicle]\nwheel_radius_m = \"big\"\n").expect_err("type");
+        assert!(e.reason.contains("line 2"), "{e}");
+        let e = parse("[vehicle]\nwheel_radius_m = nan\n").expect_err("nan");
+        assert_eq!(e.key, "vehicle.wheel_radius_m");
+    }
+}

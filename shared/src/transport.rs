@@ -1,0 +1,528 @@
+//! iceoryx2 publish-subscribe plus events with the project's defaults.
+//!
+//! Each topic is a publish-subscribe service and an event service of the same
+//! name: a publisher writes the sample into shared memory and (if the topic's
+//! QoS says so) notifies, so a subscriber can sleep in a [`wait_loop`]
+//! instead of polling. QoS comes from [`crate::topics`] only. Safe overflow
+//! is always on: a full subscriber queue loses its oldest sample, a publisher
+//! never blocks on a slow or dead subscriber.
+use crate::clock::Stamp;
+use crate::domain::Domain;
+use crate::msg::{Header, Sample};
+use crate::topics::{MAX_NODES, Topic};
+use core::cell::Cell;
+use core::ops::ControlFlow;
+use core::time::Duration;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+
+/// Event id sent with every sample.
+const EVENT_SAMPLE: usize = 0;
+/// Event id iceoryx2 sends when a dead publisher's resources are reclaimed.
+const EVENT_PUBLISHER_DEAD: usize = 1;
+
+/// A transport failure, naming the topic and what iceoryx2 said.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TransportError {
+    /// The process could not join the domain.
+    #[error("cannot create a node in domain {domain}: {cause}")]
+    Node {
+        /// The domain.
+        domain: String,
+        /// iceoryx2's error.
+        cause: String,
+    },
+    /// A service or port could not be opened.
+    #[error("cannot open topic {topic}: {cause}")]
+    Open {
+        /// The topic.
+        topic: &'static str,
+        /// iceoryx2's error.
+        cause: String,
+    },
+    /// Sending failed.
+    #[error("cannot publish on {topic}: {cause}")]
+    Publish {
+        /// The topic.
+        topic: &'static str,
+        /// iceoryx2's error.
+        cause: String,
+    },
+    /// Receiving failed.
+    #[error("cannot receive on {topic}: {cause}")]
+    Receive {
+        /// The topic.
+        topic: &'static str,
+        /// iceoryx2's error.
+        cause: String,
+    },
+    /// The wait loop failed.
+    #[error("wait loop failed: {cause}")]
+    Wait {
+        /// iceoryx2's error.
+        cause: String,
+    },
+}
+
+fn open_err(topic: &'static str) -> impl Fn(&dyn core::fmt::Debug) -> TransportError {
+    move |e| TransportError::Open {
+        topic,
+        cause: format!("{e:?}"),
+    }
+}
+
+type PubSubService<T> = PortFactory<ipc::Service, T, ()>;
+
+/// Opens (or creates) the publish-subscribe service of `topic` with its QoS.
+/// The only place the builder chain is written.
+fn open_pubsub<T: Sample>(
+    node: &Node<ipc::Service>,
+    topic: &'static Topic<T>,
+) -> Result<PubSubService<T>, TransportError> {
+    let err = open_err(topic.name);
+    let name = ServiceName::new(topic.name).map_err(|e| err(&e))?;
+    let q = topic.qos;
+    node.service_builder(&name)
+        .publish_subscribe::<T>()
+        .max_publishers(q.max_publishers)
+        .max_subscribers(q.max_subscribers)
+        .max_nodes(MAX_NODES)
+        .history_size(q.history)
+        .subscriber_max_buffer_size(q.subscriber_buffer)
+        // A subscriber holds one sample at a time while draining.
+        .subscriber_max_borrowed_samples(2)
+        // Never block the publisher: the newest data matters most.
+        .enable_safe_overflow(true)
+        .open_or_create()
+        .map_err(|e| err(&e))
+}
+
+fn open_event<T>(
+    node: &Node<ipc::Service>,
+    topic: &'static Topic<T>,
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<ipc::Service>, TransportError> {
+    let err = open_err(topic.name);
+    let name = ServiceName::new(topic.name).map_err(|e| err(&e))?;
+    let q = topic.qos;
+    node.service_builder(&name)
+        .event()
+        .max_notifiers(q.max_publishers)
+        .max_listeners(q.max_subscribers)
+        .max_nodes(MAX_NODES)
+        .event_id_max_value(EVENT_PUBLISHER_DEAD)
+        // Wakes subscribers when a crashed publisher is reaped, so they can
+        // report it at once instead of waiting for a deadline.
+        .notifier_dead_event(EventId::new(EVENT_PUBLISHER_DEAD))
+        .open_or_create()
+        .map_err(|e| err(&e))
+}
+
+/// Publishes one topic; stamps every sample with a sequence number.
+pub struct Publisher<T: Sample> {
+    topic: &'static Topic<T>,
+    publisher: iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>,
+    notifier: Option<Notifier<ipc::Service>>,
+    next_seq: u64,
+}
+
+impl<T: Sample> Publisher<T> {
+    /// A publisher on `topic` for `node`.
+    pub fn new(node: &Node<ipc::Service>, topic: &'static Topic<T>) -> Result<Self, TransportError> {
+        let err = open_err(topic.name);
+        let service = open_pubsub(node, topic)?;
+        let publisher = service
+            .publisher_builder()
+            .max_loaned_samples(1)
+            .create()
+            .map_err(|e| err(&e))?;
+        let notifier = if topic.qos.notify {
+            let event = open_event(node, topic)?;
+            Some(
+                event
+                    .notifier_builder()
+                    .default_event_id(EventId::new(EVENT_SAMPLE))
+                    .create()
+                    .map_err(|e| err(&e))?,
+            )
+        } else {
+            None
+        };
+        Ok(Self {
+            topic,
+            publisher,
+            notifier,
+            next_seq: 0,
+        })
+    }
+
+    /// Sets `value`'s header (next sequence number, `stamp`), sends it and
+    /// wakes the listeners. Returns the sequence number used.
+    pub fn publish(&mut self, mut value: T, stamp: Stamp) -> Result<u64, TransportError> {
+        let seq = self.next_seq;
+        *value.header_mut() = Header {
+            seq,
+            stamp_ns: stamp.ns(),
+        };
+        let err = |e: &dyn core::fmt::Debug| TransportError::Publish {
+            topic: self.topic.name,
+            cause: format!("{e:?}"),
+        };
+        let sample = self.publisher.loan_uninit().map_err(|e| err(&e))?;
+        sample.write_payload(value).send().map_err(|e| err(&e))?;
+        self.next_seq += 1;
+        if let Some(notifier) = &self.notifier {
+            notifier.notify().map_err(|e| err(&e))?;
+        }
+        Ok(seq)
+    }
+
+    /// The sequence number the next sample will carry.
+    pub fn next_seq(&self) -> u64 {
+        self.next_seq
+    }
+
+    /// The topic.
+    pub fn topic(&self) -> &'static Topic<T> {
+        self.topic
+    }
+}
+
+/// What a subscriber has seen, from sequence numbers.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct ReceiveStats {
+    /// Samples received.
+    pub received: u64,
+    /// Samples missing between received ones (overwritten or never sent).
+    pub lost: u64,
+    /// Times the sequence went backwards: a publisher restarted.
+    pub publisher_restarts: u64,
+    /// The last sequence number seen.
+    pub last_seq: Option<u64>,
+}
+
+/// Subscribes to one topic. Receiving is zero-copy (`drain` hands out
+/// references into shared memory); the newest sample is also kept as a copy
+/// for callers that only want the latest value.
+pub struct Subscriber<T: Sample> {
+    topic: &'static Topic<T>,
+    subscriber: iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>,
+    listener: Option<Listener<ipc::Service>>,
+    latest: Cell<Option<T>>,
+    stats: Cell<ReceiveStats>,
+}
+
+impl<T: Sample> Subscriber<T> {
+    /// A subscriber on `topic` for `node`.
+    pub fn new(node: &Node<ipc::Service>, topic: &'static Topic<T>) -> Result<Self, TransportError> {
+        let err = open_err(topic.name);
+        let service = open_pubsub(node, topic)?;
+        let subscriber = service
+            .subscriber_builder()
+            .buffer_size(topic.qos.subscriber_buffer)
+            .create()
+            .map_err(|e| err(&e))?;
+        let listener = if topic.qos.notify {
+            let event = open_event(node, topic)?;
+            Some(event.listener_builder().create().map_err(|e| err(&e))?)
+        } else {
+            None
+        };
+        Ok(Self {
+            topic,
+            subscriber,
+            listener,
+            latest: Cell::new(None),
+            stats: Cell::new(ReceiveStats::default()),
+        })
+    }
+
+    /// Visits every pending sample in order, zero-copy; returns how many.
+    pub fn drain(&self, mut visit: impl FnMut(&T)) -> Result<usize, TransportError> {
+        if let Some(listener) = &self.listener {
+            // Events coalesce, so they only say "look"; the samples are
+            // what counts. Clearing them keeps the wait loop from spinning.
+            let _ = listener.try_wait(|_| {});
+        }
+        let mut n = 0;
+        loop {
+            let sample = self.subscriber.receive().map_err(|e| TransportError::Receive {
+                topic: self.topic.name,
+                cause: format!("{e:?}"),
+            })?;
+            let Some(sample) = sample else { break };
+            let payload: &T = sample.payload();
+            self.account(payload.header().seq);
+            visit(payload);
+            self.latest.set(Some(*payload));
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// Drains and returns the newest sample seen so far (possibly an older
+    /// one when nothing new arrived). Check its age with [`freshness`].
+    pub fn poll_latest(&self) -> Result<Option<T>, TransportError> {
+        self.drain(|_| {})?;
+        Ok(self.latest.get())
+    }
+
+    /// The newest sample seen so far, without receiving.
+    pub fn latest(&self) -> Option<T> {
+        self.latest.get()
+    }
+
+    /// Counters derived from sequence numbers (meaningful for topics with
+    /// one publisher at a time).
+    pub fn stats(&self) -> ReceiveStats {
+        self.stats.get()
+    }
+
+    /// The topic.
+    pub fn topic(&self) -> &'static Topic<T> {
+        self.topic
+    }
+
+    fn account(&self, seq: u64) {
+        let mut stats = self.stats.get();
+        stats.received += 1;
+        if self.topic.qos.max_publishers <= 2 {
+            match stats.last_seq {
+                Some(last) if seq > last => stats.lost += seq - last - 1,
+                Some(last) if seq <= last => stats.publisher_restarts += 1,
+                _ => {}
+            }
+        }
+        stats.last_seq = Some(seq);
+        self.stats.set(stats);
+    }
+}
+
+/// Something a [`wait_loop`] can sleep on.
+pub trait Input {
+    /// The topic's name, for logs.
+    fn topic_name(&self) -> &'static str;
+    /// The event listener, if the topic notifies.
+    fn listener(&self) -> Option<&Listener<ipc::Service>>;
+    /// Drains what the callback left, keeping the newest as `latest`.
+    fn drain_rest(&self) -> Result<usize, TransportError>;
+}
+
+impl<T: Sample> Input for Subscriber<T> {
+    fn topic_name(&self) -> &'static str {
+        self.topic.name
+    }
+    fn listener(&self) -> Option<&Listener<ipc::Service>> {
+        self.listener.as_ref()
+    }
+    fn drain_rest(&self) -> Result<usize, TransportError> {
+        self.drain(|_| {})
+    }
+}
+
+/// Why the wait loop called back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wake {
+    /// Input `i` has new samples: drain them (what is left is drained after
+    /// the callback, so the next wake-up only reports new data).
+    Data(usize),
+    /// Input `i`'s publisher died and was reaped.
+    PublisherGone(usize),
+    /// Input `i` had no sample within its deadline.
+    Missed(usize),
+    /// The periodic tick.
+    Tick,
+}
+
+/// How a wait loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoopExit {
+    /// SIGINT or SIGTERM.
+    Signal,
+    /// The callback returned `ControlFlow::Break`.
+    Stopped,
+}
+
+/// Sleeps until any input has data, misses its deadline, or the tick is due,
+/// and calls `on_wake` for each reason. `inputs` pairs each input with an
+/// optional deadline. Returns on a termination signal or when `on_wake`
+/// breaks. Deadlines and the tick have millisecond resolution (epoll): fine
+/// for supervision and 25 Hz work, not for the 1 kHz wheel loop.
+pub fn wait_loop(
+    inputs: &[(&dyn Input, Option<Duration>)],
+    tick: Option<Duration>,
+    mut on_wake: impl FnMut(Wake) -> ControlFlow<()>,
+) -> Result<LoopExit, TransportError> {
+    let wait_err = |e: &dyn core::fmt::Debug| TransportError::Wait {
+        cause: format!("{e:?}"),
+    };
+    let waitset = WaitSetBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+        .create::<ipc::Service>()
+        .map_err(|e| wait_err(&e))?;
+    let mut guards = Vec::with_capacity(inputs.len());
+    for (input, deadline) in inputs {
+        let listener = input.listener().ok_or_else(|| TransportError::Wait {
+            cause: format!("topic {} does not notify; poll it instead", input.topic_name()),
+        })?;
+        let guard = match deadline {
+            Some(d) => waitset.attach_deadline(listener, *d),
+            None => waitset.attach_notification(listener),
+        }
+        .map_err(|e| wait_err(&e))?;
+        guards.push(guard);
+    }
+    let tick_guard = match tick {
+        Some(period) => Some(waitset.attach_interval(period).map_err(|e| wait_err(&e))?),
+        None => None,
+    };
+
+    let mut failure = None;
+    let mut stopped = false;
+    let result = waitset.wait_and_process(|id| {
+        let mut wakes: [Option<Wake>; 2] = [None, None];
+        if tick_guard.as_ref().is_some_and(|g| id.has_event_from(g)) {
+            wakes[0] = Some(Wake::Tick);
+        }
+        for (i, guard) in guards.iter().enumerate() {
+            let input = inputs[i].0;
+            if id.has_event_from(guard) {
+                let mut gone = false;
+                if let Some(listener) = input.listener() {
+                    let _ = listener.try_wait(|ev| {
+                        if ev.id == EventId::new(EVENT_PUBLISHER_DEAD) {
+                            gone = true;
+                        }
+                    });
+                }
+                wakes = [gone.then_some(Wake::PublisherGone(i)), Some(Wake::Data(i))];
+            } else if id.has_missed_deadline(guard) {
+                wakes[0] = Some(Wake::Missed(i));
+            } else {
+                continue;
+            }
+            break;
+        }
+        for wake in wakes.into_iter().flatten() {
+            if on_wake(wake).is_break() {
+                stopped = true;
+                return CallbackProgression::Stop;
+            }
+            if let Wake::Data(i) = wake {
+                if let Err(e) = inputs[i].0.drain_rest() {
+                    failure = Some(e);
+                    return CallbackProgression::Stop;
+                }
+            }
+        }
+        CallbackProgression::Continue
+    });
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    if stopped {
+        return Ok(LoopExit::Stopped);
+    }
+    match result {
+        Ok(_) => Ok(LoopExit::Signal),
+        Err(e) => Err(wait_err(&e)),
+    }
+}
+
+/// How old a sample is against its deadline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Freshness {
+    /// Younger than the deadline.
+    Fresh {
+        /// Its age.
+        age: Duration,
+    },
+    /// Older than the deadline: treat as missing.
+    Stale {
+        /// Its age.
+        age: Duration,
+    },
+    /// Never received.
+    Missing,
+}
+
+impl Freshness {
+    /// True only for [`Freshness::Fresh`].
+    pub fn is_fresh(self) -> bool {
+        matches!(self, Freshness::Fresh { .. })
+    }
+}
+
+/// Judges a sample stamped `stamp` at `now` against `max_age`. A stamp a
+/// little ahead of `now` (another process read the clock later) counts as
+/// age zero.
+pub fn freshness(stamp: Option<Stamp>, now: Stamp, max_age: Duration) -> Freshness {
+    match stamp {
+        None => Freshness::Missing,
+        Some(stamp) => {
+            let age = now.since(stamp);
+            if age <= max_age {
+                Freshness::Fresh { age }
+            } else {
+                Freshness::Stale { age }
+            }
+        }
+    }
+}
+
+/// What a dead-node sweep did.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct CleanupReport {
+    /// Dead nodes whose resources were removed.
+    pub cleaned: usize,
+    /// Dead nodes that could not be cleaned (permissions, or being cleaned
+    /// by someone else).
+    pub failed: usize,
+    /// Live nodes seen.
+    pub alive: usize,
+}
+
+/// Removes the resources of every dead node in the domain (iceoryx2 has no
+/// background thread: someone must do this after a crash, and the launcher
+/// does it after every child exit).
+pub fn cleanup_dead_nodes(domain: &Domain) -> CleanupReport {
+    let mut report = CleanupReport::default();
+    let listed = Node::<ipc::Service>::list(domain.config(), |state| {
+        match state {
+            NodeState::Alive(_) => report.alive += 1,
+            NodeState::Dead(view) => match view.try_remove_stale_resources() {
+                Ok(()) => report.cleaned += 1,
+                Err(_) => report.failed += 1,
+            },
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => report.failed += 1,
+        }
+        CallbackProgression::Continue
+    });
+    if let Err(e) = listed {
+        tracing::warn!(domain = domain.name(), "cannot list nodes: {e:?}");
+    }
+    report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn freshness_compares_age_with_deadline() {
+        let deadline = Duration::from_millis(100);
+        assert_eq!(freshness(None, Stamp(0), deadline), Freshness::Missing);
+        assert_eq!(
+            freshness(Some(Stamp(0)), Stamp(100_000_000), deadline),
+            Freshness::Fresh { age: deadline }
+        );
+        assert_eq!(
+            freshness(Some(Stamp(0)), Stamp(100_000_001), deadline),
+            Freshness::Stale {
+                age: Duration::from_nanos(100_000_001)
+            }
+        );
+        assert!(freshness(Some(Stamp(5)), Stamp(1), deadline).is_fresh());
+    }
+}

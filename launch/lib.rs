@@ -1,1 +1,9 @@
-
+//! The `agv` command line: one binary, many processes. `agv run <service>`
+//! runs one service as its own process; the tools (`topics`, `echo`, `hz`,
+//! `clean`) look into a running domain. `main.rs` only parses and maps the
+//! outcome to an exit code ([`exit`]).
+pub mod cli;
+pub mod context;
+pub mod exit;
+pub mod scan_pattern;
+pub mod tools;

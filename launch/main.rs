@@ -1,1 +1,44 @@
-fn main(){}
+//! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
+use agv::cli::{Cli, Command, RunService};
+use agv::exit::Failure;
+use agv::{scan_pattern, tools};
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    init_logging();
+    let outcome = match cli.command {
+        Command::Run { service } => match service {
+            RunService::ScanPattern(args) => scan_pattern::run(&cli.common, &args),
+        },
+        Command::Topics(args) => tools::topics::run(&cli.common, &args),
+        Command::Echo(args) => tools::echo::run(&cli.common, &args),
+        Command::Hz(args) => tools::hz::run(&cli.common, &args),
+        Command::Clean(args) => tools::clean::run(&cli.common, &args),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            report(&failure);
+            failure.code()
+        }
+    }
+}
+
+fn report(failure: &Failure) {
+    let kind = match failure {
+        Failure::Config(_) => "configuration error",
+        Failure::Runtime(_) => "error",
+    };
+    eprintln!("agv: {kind}: {:#}", failure.error());
+}
+
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
+}

@@ -1,1 +1,12 @@
+//! End-to-end tests: real `agv` processes exchanging samples through real
+//! iceoryx2 shared memory, each test in its own domain.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+/// Test domains, child processes and their output.
+mod util;
+
+/// Scan samples between processes: every field intact, publisher crash and
+/// takeover, no leftovers.
+mod ipc;
+/// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.
+mod tools;

@@ -25,7 +25,7 @@ impl Stamp {
         self.0 as f64 * 1e-9
     }
     /// `self + d`, saturating.
-    pub fn add(self, d: Duration) -> Self {
+    pub fn after(self, d: Duration) -> Self {
         Self(self.0.saturating_add(duration_ns(d)))
     }
     /// Time from `earlier` to `self`; zero if `earlier` is later.
@@ -144,8 +144,8 @@ impl Clock for SimClock {
 pub enum RunClock {
     /// The monotonic wall clock.
     Wall(MonotonicClock),
-    /// The simulator's clock.
-    Sim(SimClock),
+    /// The simulator's clock (boxed: it holds a subscriber port).
+    Sim(Box<SimClock>),
 }
 
 impl Clock for RunClock {
@@ -182,7 +182,10 @@ mod tests {
 
     #[test]
     fn stamp_arithmetic_saturates() {
-        assert_eq!(Stamp(u64::MAX).add(Duration::from_secs(1)), Stamp(u64::MAX));
+        assert_eq!(
+            Stamp(u64::MAX).after(Duration::from_secs(1)),
+            Stamp(u64::MAX)
+        );
         assert_eq!(Stamp(1).since(Stamp(10)), Duration::ZERO);
         assert_eq!(Stamp(10).since(Stamp(1)), Duration::from_nanos(9));
     }

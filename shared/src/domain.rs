@@ -12,8 +12,8 @@
 //! Shared memory is owner read/write only unless agv is built with the
 //! `world-accessible-shm` feature (iceoryx2's `dev_permissions`).
 use iceoryx2::config::Config;
-use iceoryx2::prelude::*;
 use iceoryx2::node::NodeView;
+use iceoryx2::prelude::*;
 use iceoryx2::prelude::{FileName, Path as IoxPath};
 use std::os::unix::fs::DirBuilderExt;
 use std::path::{Path, PathBuf};
@@ -30,7 +30,9 @@ const SHM_DIR: &str = "/dev/shm";
 #[derive(Debug, thiserror::Error)]
 pub enum DomainError {
     /// The name has characters other than ASCII letters, digits, `_`, `-`.
-    #[error("invalid domain name {name:?}: use 1 to {MAX_DOMAIN_LEN} ASCII letters, digits, '_' or '-'")]
+    #[error(
+        "invalid domain name {name:?}: use 1 to {MAX_DOMAIN_LEN} ASCII letters, digits, '_' or '-'"
+    )]
     InvalidName {
         /// The offending name.
         name: String,
@@ -44,7 +46,9 @@ pub enum DomainError {
         source: std::io::Error,
     },
     /// Live processes still use the domain.
-    #[error("domain {domain} is in use by {alive} live node(s) (pids {pids:?}); stop them or use --force")]
+    #[error(
+        "domain {domain} is in use by {alive} live node(s) (pids {pids:?}); stop them or use --force"
+    )]
     InUse {
         /// The domain.
         domain: String,
@@ -120,11 +124,10 @@ impl Domain {
                 value: prefix.clone(),
             })?;
         let root_text = format!("{}/", root.display());
-        let root_path =
-            IoxPath::new(root_text.as_bytes()).map_err(|_| DomainError::Iceoryx {
-                what: "root path",
-                value: root_text.clone(),
-            })?;
+        let root_path = IoxPath::new(root_text.as_bytes()).map_err(|_| DomainError::Iceoryx {
+            what: "root path",
+            value: root_text.clone(),
+        })?;
         config.global.set_root_path(&root_path);
         Ok(Self {
             name: name.to_owned(),
@@ -149,19 +152,21 @@ impl Domain {
     }
 
     /// Creates a node in this domain; `node_name` is a label for tools.
-    pub fn node(&self, node_name: &str) -> Result<Node<ipc::Service>, crate::transport::TransportError> {
+    pub fn node(
+        &self,
+        node_name: &str,
+    ) -> Result<Node<ipc::Service>, crate::transport::TransportError> {
         self.ensure_root()
             .map_err(|e| crate::transport::TransportError::Node {
                 domain: self.name.clone(),
                 cause: e.to_string(),
             })?;
-        let node_name = NodeName::new(node_name).map_err(|e| {
-            crate::transport::TransportError::Node {
+        let node_name =
+            NodeName::new(node_name).map_err(|e| crate::transport::TransportError::Node {
                 domain: self.name.clone(),
                 cause: format!("node name {node_name:?}: {e:?}"),
-            }
-        })?;
-        NodeBuilder::new()
+            })?;
+        let node = NodeBuilder::new()
             .name(&node_name)
             .config(&self.config)
             // The services handle SIGINT/SIGTERM themselves through
@@ -171,7 +176,32 @@ impl Domain {
             .map_err(|e| crate::transport::TransportError::Node {
                 domain: self.name.clone(),
                 cause: format!("{e:?}"),
-            })
+            })?;
+        self.restrict_permissions();
+        Ok(node)
+    }
+
+    /// iceoryx2 creates its per-prefix node counter (`*.global_mgmt`)
+    /// world-writable whatever the build; everything else is owner-only
+    /// already. Tighten it so another user cannot tamper with the domain.
+    fn restrict_permissions(&self) {
+        if cfg!(feature = "world-accessible-shm") {
+            return;
+        }
+        use std::os::unix::fs::PermissionsExt;
+        for path in self.leftovers() {
+            let Ok(meta) = std::fs::metadata(&path) else {
+                continue;
+            };
+            let mode = meta.permissions().mode();
+            let allowed = if meta.is_dir() { 0o755 } else { 0o600 };
+            if mode & 0o777 & !allowed != 0 {
+                let tightened = std::fs::Permissions::from_mode(mode & allowed);
+                if let Err(e) = std::fs::set_permissions(&path, tightened) {
+                    tracing::warn!(path = %path.display(), "cannot restrict permissions: {e}");
+                }
+            }
+        }
     }
 
     /// Creates the root directory, owner-only, if it is missing.
@@ -211,10 +241,10 @@ impl Domain {
             return pids;
         }
         let _ = Node::<ipc::Service>::list(&self.config, |state| {
-            if let NodeState::Alive(view) = state {
-                if let Some(details) = view.details() {
-                    pids.push(details.process_id().value() as u32);
-                }
+            if let NodeState::Alive(view) = state
+                && let Some(details) = view.details()
+            {
+                pids.push(details.process_id().value() as u32);
             }
             CallbackProgression::Continue
         });
@@ -266,14 +296,24 @@ mod tests {
 
     #[test]
     fn domain_names_are_checked() {
-        for bad in ["", "a.b", "a/b", "with space", "ü", &"x".repeat(MAX_DOMAIN_LEN + 1)] {
+        for bad in [
+            "",
+            "a.b",
+            "a/b",
+            "with space",
+            "ü",
+            &"x".repeat(MAX_DOMAIN_LEN + 1),
+        ] {
             assert!(
                 matches!(Domain::new(bad), Err(DomainError::InvalidName { .. })),
                 "{bad:?} accepted"
             );
         }
         for good in ["agv", "test_1-a", "X"] {
-            assert_eq!(Domain::new(good).map(|d| d.name().to_owned()).ok(), Some(good.to_owned()));
+            assert_eq!(
+                Domain::new(good).map(|d| d.name().to_owned()).ok(),
+                Some(good.to_owned())
+            );
         }
     }
 

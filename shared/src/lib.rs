@@ -15,6 +15,7 @@
 
 pub mod clock;
 pub mod domain;
+pub mod heartbeat;
 pub mod msg;
 pub mod params;
 pub mod prelude;

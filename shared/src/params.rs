@@ -193,13 +193,22 @@ impl Params {
             ("motor.rated_power_w", m.rated_power_w),
             ("motor.rated_current_a", m.rated_current_a),
             ("motor.rated_speed_rpm", m.rated_speed_rpm),
-            ("motor.voltage_constant_v_per_krpm", m.voltage_constant_v_per_krpm),
+            (
+                "motor.voltage_constant_v_per_krpm",
+                m.voltage_constant_v_per_krpm,
+            ),
             ("motor.torque_constant_nm_per_a", m.torque_constant_nm_per_a),
             ("motor.rotor_inertia_kgm2", m.rotor_inertia_kgm2),
             ("motor.armature_resistance_ohm", m.armature_resistance_ohm),
             ("motor.armature_inductance_h", m.armature_inductance_h),
-            ("motor.mechanical_time_constant_s", m.mechanical_time_constant_s),
-            ("motor.electrical_time_constant_s", m.electrical_time_constant_s),
+            (
+                "motor.mechanical_time_constant_s",
+                m.mechanical_time_constant_s,
+            ),
+            (
+                "motor.electrical_time_constant_s",
+                m.electrical_time_constant_s,
+            ),
             ("motor.gear_ratio", m.gear_ratio),
         ];
         let fail = |key: &str, reason: String| ParamsError {
@@ -225,7 +234,10 @@ impl Params {
         if m.gear_ratio > 1.0 {
             return Err(fail(
                 "motor.gear_ratio",
-                format!("{} is a step-up; expected wheel/motor turns <= 1", m.gear_ratio),
+                format!(
+                    "{} is a step-up; expected wheel/motor turns <= 1",
+                    m.gear_ratio
+                ),
             ));
         }
         Ok(())
@@ -264,7 +276,10 @@ mod tests {
         assert_eq!(p.vehicle.wheel_radius_m, 0.075);
         assert_eq!(p.vehicle.half_track_m, 0.30);
         assert_eq!(p.vehicle.castor_offset_m, 0.40);
-        assert_eq!((p.vehicle.footprint_length_m, p.vehicle.footprint_width_m), (1.0, 0.6));
+        assert_eq!(
+            (p.vehicle.footprint_length_m, p.vehicle.footprint_width_m),
+            (1.0, 0.6)
+        );
         assert!(p.validate(Path::new("<defaults>")).is_ok());
         // Ch. 5.1.1: a0 = 90909, a1 = 909, b0 = 255937 (rounded in the thesis).
         assert!((p.motor.a0() - 90909.09).abs() < 0.01);

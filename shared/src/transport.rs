@@ -16,6 +16,7 @@ use core::time::Duration;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::PortFactory as _;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
 /// Event id sent with every sample.
@@ -76,15 +77,25 @@ fn open_err(topic: &'static str) -> impl Fn(&dyn core::fmt::Debug) -> TransportE
 type PubSubService<T> = PortFactory<ipc::Service, T, ()>;
 
 /// Opens (or creates) the publish-subscribe service of `topic` with its QoS.
-/// The only place the builder chain is written.
 fn open_pubsub<T: Sample>(
     node: &Node<ipc::Service>,
     topic: &'static Topic<T>,
 ) -> Result<PubSubService<T>, TransportError> {
+    pubsub_builder(node, topic, true)
+}
+
+/// The only place the publish-subscribe builder chain is written; `create`
+/// false only opens an existing service.
+fn pubsub_builder<T: Sample>(
+    node: &Node<ipc::Service>,
+    topic: &'static Topic<T>,
+    create: bool,
+) -> Result<PubSubService<T>, TransportError> {
     let err = open_err(topic.name);
     let name = ServiceName::new(topic.name).map_err(|e| err(&e))?;
     let q = topic.qos;
-    node.service_builder(&name)
+    let builder = node
+        .service_builder(&name)
         .publish_subscribe::<T>()
         .max_publishers(q.max_publishers)
         .max_subscribers(q.max_subscribers)
@@ -94,9 +105,46 @@ fn open_pubsub<T: Sample>(
         // A subscriber holds one sample at a time while draining.
         .subscriber_max_borrowed_samples(2)
         // Never block the publisher: the newest data matters most.
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .map_err(|e| err(&e))
+        .enable_safe_overflow(true);
+    if create {
+        builder.open_or_create().map_err(|e| err(&e))
+    } else {
+        builder.open().map_err(|e| err(&e))
+    }
+}
+
+/// Who is attached to a topic right now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Presence {
+    /// Publishers (dead ones count until their node is cleaned up).
+    pub publishers: usize,
+    /// Subscribers.
+    pub subscribers: usize,
+}
+
+/// Who is attached to `topic` in `node`'s domain; `None` when the topic does
+/// not exist. Creates nothing.
+pub fn presence<T: Sample>(
+    node: &Node<ipc::Service>,
+    topic: &'static Topic<T>,
+) -> Result<Option<Presence>, TransportError> {
+    let err = open_err(topic.name);
+    let name = ServiceName::new(topic.name).map_err(|e| err(&e))?;
+    let exists = <ipc::Service as iceoryx2::service::Service>::does_exist(
+        &name,
+        node.config(),
+        MessagingPattern::PublishSubscribe,
+    )
+    .map_err(|e| err(&e))?;
+    if !exists {
+        return Ok(None);
+    }
+    let service = pubsub_builder(node, topic, false)?;
+    let dynamic = service.dynamic_config();
+    Ok(Some(Presence {
+        publishers: dynamic.number_of_publishers(),
+        subscribers: dynamic.number_of_subscribers(),
+    }))
 }
 
 fn open_event<T>(
@@ -129,7 +177,10 @@ pub struct Publisher<T: Sample> {
 
 impl<T: Sample> Publisher<T> {
     /// A publisher on `topic` for `node`.
-    pub fn new(node: &Node<ipc::Service>, topic: &'static Topic<T>) -> Result<Self, TransportError> {
+    pub fn new(
+        node: &Node<ipc::Service>,
+        topic: &'static Topic<T>,
+    ) -> Result<Self, TransportError> {
         let err = open_err(topic.name);
         let service = open_pubsub(node, topic)?;
         let publisher = service
@@ -215,7 +266,10 @@ pub struct Subscriber<T: Sample> {
 
 impl<T: Sample> Subscriber<T> {
     /// A subscriber on `topic` for `node`.
-    pub fn new(node: &Node<ipc::Service>, topic: &'static Topic<T>) -> Result<Self, TransportError> {
+    pub fn new(
+        node: &Node<ipc::Service>,
+        topic: &'static Topic<T>,
+    ) -> Result<Self, TransportError> {
         let err = open_err(topic.name);
         let service = open_pubsub(node, topic)?;
         let subscriber = service
@@ -247,10 +301,13 @@ impl<T: Sample> Subscriber<T> {
         }
         let mut n = 0;
         loop {
-            let sample = self.subscriber.receive().map_err(|e| TransportError::Receive {
-                topic: self.topic.name,
-                cause: format!("{e:?}"),
-            })?;
+            let sample = self
+                .subscriber
+                .receive()
+                .map_err(|e| TransportError::Receive {
+                    topic: self.topic.name,
+                    cause: format!("{e:?}"),
+                })?;
             let Some(sample) = sample else { break };
             let payload: &T = sample.payload();
             self.account(payload.header().seq);
@@ -364,7 +421,10 @@ pub fn wait_loop(
     let mut guards = Vec::with_capacity(inputs.len());
     for (input, deadline) in inputs {
         let listener = input.listener().ok_or_else(|| TransportError::Wait {
-            cause: format!("topic {} does not notify; poll it instead", input.topic_name()),
+            cause: format!(
+                "topic {} does not notify; poll it instead",
+                input.topic_name()
+            ),
         })?;
         let guard = match deadline {
             Some(d) => waitset.attach_deadline(listener, *d),
@@ -409,11 +469,11 @@ pub fn wait_loop(
                 stopped = true;
                 return CallbackProgression::Stop;
             }
-            if let Wake::Data(i) = wake {
-                if let Err(e) = inputs[i].0.drain_rest() {
-                    failure = Some(e);
-                    return CallbackProgression::Stop;
-                }
+            if let Wake::Data(i) = wake
+                && let Err(e) = inputs[i].0.drain_rest()
+            {
+                failure = Some(e);
+                return CallbackProgression::Stop;
             }
         }
         CallbackProgression::Continue

@@ -32,7 +32,7 @@ pub use motor_feedback::MotorFeedback;
 pub use nav_pose::{NavPose, NavStatus};
 pub use scan::{BeamStatus, SCAN_CAPACITY, ScanFrame};
 pub use tracks::{TRACK_CAPACITY, Track, TrackClass, TrackList, TrackState};
-pub use wheel_state::{JITTER_BUCKETS, JITTER_BUCKET_BOUNDS_NS, StopReason, WheelState};
+pub use wheel_state::{JITTER_BUCKET_BOUNDS_NS, JITTER_BUCKETS, StopReason, WheelState};
 
 use core::fmt::Debug;
 use iceoryx2::prelude::ZeroCopySend;
@@ -191,7 +191,10 @@ mod tests {
                 value: 200
             })
         );
-        assert_eq!(StopReason::try_from(u8::from(StopReason::ProtectiveField)), Ok(StopReason::ProtectiveField));
+        assert_eq!(
+            StopReason::try_from(u8::from(StopReason::ProtectiveField)),
+            Ok(StopReason::ProtectiveField)
+        );
     }
 }
 

@@ -1,0 +1,175 @@
+//! Command-line definitions. Validation that needs no system call happens
+//! here (clap); names and files are checked by the commands themselves.
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::time::Duration;
+
+/// agv: autonomy stack for differential-drive AGVs, as iceoryx2 microservices.
+#[derive(Debug, Parser)]
+#[command(name = "agv", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// Options every command takes.
+    #[command(flatten)]
+    pub common: Common,
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options of every command.
+#[derive(Debug, Clone, Args)]
+pub struct Common {
+    /// The system to talk to: its own iceoryx2 prefix and root path, so
+    /// several systems (and parallel tests) on one host never see each other.
+    #[arg(long, global = true, env = "AGV_DOMAIN", default_value = agv_shared::domain::DEFAULT_DOMAIN)]
+    pub domain: String,
+    /// The run's clock: the monotonic wall clock, or the simulator's clock
+    /// published on the `clock` topic.
+    #[arg(long, global = true, env = "AGV_CLOCK", value_enum, default_value_t = ClockKind::Wall)]
+    pub clock: ClockKind,
+}
+
+/// Which clock stamps and ages are in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ClockKind {
+    /// CLOCK_MONOTONIC (on the vehicle).
+    Wall,
+    /// Simulated time from the `clock` topic.
+    Sim,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one service as this process.
+    Run {
+        /// The service.
+        #[command(subcommand)]
+        service: RunService,
+    },
+    /// List the domain's topics with their live publishers and subscribers.
+    Topics(TopicsArgs),
+    /// Print the samples arriving on a topic.
+    Echo(EchoArgs),
+    /// Print a topic's rate and the age of its newest sample, once a second.
+    Hz(HzArgs),
+    /// Remove the domain's shared memory and directories completely.
+    Clean(CleanArgs),
+}
+
+/// The services `agv run` can start.
+#[derive(Debug, Subcommand)]
+pub enum RunService {
+    /// Publish a deterministic synthetic scan (for tests and tool checks):
+    /// every field is a function of the sequence number.
+    ScanPattern(ScanPatternArgs),
+}
+
+/// `agv run scan-pattern`.
+#[derive(Debug, Clone, Args)]
+pub struct ScanPatternArgs {
+    /// Scans per second.
+    #[arg(long, default_value_t = 25.0, value_parser = positive_f64)]
+    pub rate_hz: f64,
+    /// Stop after this many scans (default: until SIGINT/SIGTERM).
+    #[arg(long)]
+    pub count: Option<u64>,
+    /// Device serial number written into every scan, to tell publishers apart.
+    #[arg(long, default_value_t = 0x0089_A27F)]
+    pub serial: u32,
+}
+
+/// `agv topics`.
+#[derive(Debug, Clone, Args)]
+pub struct TopicsArgs {
+    /// Also list topics that exist without a live publisher.
+    #[arg(long, short)]
+    pub all: bool,
+    /// One JSON object per topic per line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `agv echo`.
+#[derive(Debug, Clone, Args)]
+pub struct EchoArgs {
+    /// Topic name (see `agv topics`), e.g. scan/front.
+    pub topic: String,
+    /// Exit after this many samples.
+    #[arg(long, short = 'n')]
+    pub count: Option<u64>,
+    /// One JSON object per sample per line, every field, full arrays.
+    #[arg(long)]
+    pub json: bool,
+    /// Give up (exit 2) when no sample arrives for this long, e.g. 5s.
+    #[arg(long, value_parser = parse_duration)]
+    pub timeout: Option<Duration>,
+}
+
+/// `agv hz`.
+#[derive(Debug, Clone, Args)]
+pub struct HzArgs {
+    /// Topic name, e.g. scan/front.
+    pub topic: String,
+    /// Samples in the rate window.
+    #[arg(long, short, default_value_t = 100, value_parser = clap::value_parser!(u64).range(2..))]
+    pub window: u64,
+    /// Stop after this long, e.g. 10s (default: until SIGINT).
+    #[arg(long, value_parser = parse_duration)]
+    pub duration: Option<Duration>,
+    /// Print each report as one JSON object per line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `agv clean`.
+#[derive(Debug, Clone, Args)]
+pub struct CleanArgs {
+    /// Remove even while live processes still use the domain.
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn positive_f64(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a positive number")),
+    }
+}
+
+/// Parses `250ms`, `5s`, `2m` or plain seconds (`1.5`).
+pub fn parse_duration(text: &str) -> Result<Duration, String> {
+    let (number, scale) = if let Some(n) = text.strip_suffix("ms") {
+        (n, 1e-3)
+    } else if let Some(n) = text.strip_suffix('s') {
+        (n, 1.0)
+    } else if let Some(n) = text.strip_suffix('m') {
+        (n, 60.0)
+    } else {
+        (text, 1.0)
+    };
+    match number.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(Duration::from_secs_f64(v * scale)),
+        _ => Err(format!("{text:?} is not a duration (e.g. 250ms, 5s, 2m)")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_parse_with_units() {
+        assert_eq!(parse_duration("250ms"), Ok(Duration::from_millis(250)));
+        assert_eq!(parse_duration("5s"), Ok(Duration::from_secs(5)));
+        assert_eq!(parse_duration("2m"), Ok(Duration::from_secs(120)));
+        assert_eq!(parse_duration("1.5"), Ok(Duration::from_millis(1500)));
+        assert!(parse_duration("-1s").is_err());
+        assert!(parse_duration("soon").is_err());
+    }
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}

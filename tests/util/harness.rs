@@ -1,0 +1,200 @@
+//! A private domain per test (like iceoryx2's `Test` fixture): children are
+//! started from the real `agv` binary with `--domain`, killed on drop, and
+//! the domain's shared memory is removed on drop. A watchdog (every read has
+//! a timeout) keeps a broken test from hanging the suite.
+#![allow(dead_code)]
+
+use agv_shared::domain::Domain;
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::time::{Duration, Instant};
+
+/// Generous: CI machines are small and busy; a healthy run takes far less.
+pub const WATCHDOG: Duration = Duration::from_secs(30);
+
+pub fn agv_bin() -> &'static str {
+    env!("CARGO_BIN_EXE_agv")
+}
+
+/// A domain private to one test.
+pub struct TestDomain {
+    pub name: String,
+    pub domain: Domain,
+    children: Vec<Child>,
+}
+
+impl TestDomain {
+    pub fn new(test: &str) -> Self {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let mut name = format!("t{}-{n}-{test}", std::process::id());
+        name.truncate(agv_shared::domain::MAX_DOMAIN_LEN);
+        let domain = Domain::new(&name).expect("test domain name is valid");
+        Self {
+            name,
+            domain,
+            children: Vec::new(),
+        }
+    }
+
+    /// `agv --domain <this> <args>`, not yet started.
+    pub fn command(&self, args: &[&str]) -> Command {
+        let mut cmd = Command::new(agv_bin());
+        cmd.arg("--domain")
+            .arg(&self.name)
+            .args(args)
+            .env_remove("AGV_DOMAIN")
+            .env("RUST_LOG", "warn")
+            .stdin(Stdio::null());
+        cmd
+    }
+
+    /// Runs `agv <args>` to completion (bounded by the watchdog).
+    pub fn run(&self, args: &[&str]) -> Finished {
+        let mut child = self
+            .command(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn agv");
+        let stdout = child.stdout.take().expect("stdout");
+        let stderr = child.stderr.take().expect("stderr");
+        let out = std::thread::spawn(move || std::io::read_to_string(stdout).unwrap_or_default());
+        let err = std::thread::spawn(move || std::io::read_to_string(stderr).unwrap_or_default());
+        let deadline = Instant::now() + WATCHDOG;
+        let status = loop {
+            if let Some(status) = child.try_wait().expect("wait") {
+                break status;
+            }
+            if Instant::now() > deadline {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("agv {args:?} did not finish within {WATCHDOG:?}");
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        Finished {
+            status,
+            stdout: out.join().unwrap_or_default(),
+            stderr: err.join().unwrap_or_default(),
+        }
+    }
+
+    /// Starts `agv <args>` in the background; its stdout lines arrive on the
+    /// returned receiver. Killed when the domain is dropped.
+    pub fn spawn(&mut self, args: &[&str]) -> Spawned {
+        let mut child = self
+            .command(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("spawn agv");
+        let stdout = child.stdout.take().expect("stdout");
+        let (tx, rx) = channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { break };
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        let pid = child.id();
+        self.children.push(child);
+        Spawned { pid, lines: rx }
+    }
+
+    /// Sends `signal` to a child started with `spawn` and reaps it.
+    pub fn signal_and_reap(&mut self, pid: u32, signal: i32) -> ExitStatus {
+        let index = self
+            .children
+            .iter()
+            .position(|c| c.id() == pid)
+            .expect("a child of this domain");
+        let mut child = self.children.remove(index);
+        // SAFETY: kill(2) on our own child's pid; it is not reaped yet, so
+        // the pid cannot have been reused.
+        let rc = unsafe { libc::kill(pid as i32, signal) };
+        assert_eq!(rc, 0, "kill({pid}, {signal})");
+        let deadline = Instant::now() + WATCHDOG;
+        loop {
+            if let Some(status) = child.try_wait().expect("wait") {
+                return status;
+            }
+            if Instant::now() > deadline {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("pid {pid} did not exit within {WATCHDOG:?} after signal {signal}");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    /// Everything of this domain in /dev/shm and the runtime directory.
+    pub fn leftovers(&self) -> Vec<PathBuf> {
+        self.domain.leftovers()
+    }
+
+    /// Polls `agv topics --json` until `topic` shows at least the given
+    /// publishers and subscribers.
+    pub fn wait_for_presence(&self, topic: &str, publishers: u64, subscribers: u64) {
+        let deadline = Instant::now() + WATCHDOG;
+        loop {
+            let done = self.run(&["topics", "--json", "--all"]);
+            assert!(done.status.success(), "agv topics failed: {}", done.stderr);
+            let found = done.stdout.lines().any(|line| {
+                let v: serde_json::Value = serde_json::from_str(line).expect("topics --json line");
+                v["topic"] == topic
+                    && v["publishers"].as_u64().unwrap_or(0) >= publishers
+                    && v["subscribers"].as_u64().unwrap_or(0) >= subscribers
+            });
+            if found {
+                return;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "{topic} never had {publishers} publisher(s) and {subscribers} subscriber(s)"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for TestDomain {
+    fn drop(&mut self) {
+        for child in &mut self.children {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        let _ = self.domain.clean(true);
+    }
+}
+
+/// A finished `agv` run.
+pub struct Finished {
+    pub status: ExitStatus,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// A background `agv` process.
+pub struct Spawned {
+    pub pid: u32,
+    pub lines: Receiver<String>,
+}
+
+impl Spawned {
+    /// The next stdout line, or a panic after the watchdog.
+    pub fn next_line(&self) -> String {
+        match self.lines.recv_timeout(WATCHDOG) {
+            Ok(line) => line,
+            Err(RecvTimeoutError::Timeout) => {
+                panic!("no output from pid {} within {WATCHDOG:?}", self.pid)
+            }
+            Err(RecvTimeoutError::Disconnected) => panic!("pid {} closed its output", self.pid),
+        }
+    }
+}

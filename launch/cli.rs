@@ -62,6 +62,20 @@ pub enum RunService {
     /// Publish a deterministic synthetic scan (for tests and tool checks):
     /// every field is a function of the sequence number.
     ScanPattern(ScanPatternArgs),
+    /// Own simulated time: publish it on the `clock` topic, paced to wall
+    /// time times a scale factor. Other processes follow with `--clock sim`.
+    SimClock(SimClockArgs),
+}
+
+/// `agv run sim-clock`.
+#[derive(Debug, Clone, Args)]
+pub struct SimClockArgs {
+    /// Simulated seconds per wall second.
+    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
+    pub time_scale: f64,
+    /// Simulated time per tick, e.g. 1ms.
+    #[arg(long, default_value = "1ms", value_parser = parse_duration)]
+    pub tick: Duration,
 }
 
 /// `agv run scan-pattern`.

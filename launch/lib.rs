@@ -6,4 +6,5 @@ pub mod cli;
 pub mod context;
 pub mod exit;
 pub mod scan_pattern;
+pub mod sim_clock;
 pub mod tools;

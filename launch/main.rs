@@ -1,7 +1,7 @@
 //! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
-use agv::{scan_pattern, tools};
+use agv::{scan_pattern, sim_clock, tools};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -11,6 +11,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Run { service } => match service {
             RunService::ScanPattern(args) => scan_pattern::run(&cli.common, &args),
+            RunService::SimClock(args) => sim_clock::run(&cli.common, &args),
         },
         Command::Topics(args) => tools::topics::run(&cli.common, &args),
         Command::Echo(args) => tools::echo::run(&cli.common, &args),

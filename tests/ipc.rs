@@ -137,3 +137,64 @@ fn domains_with_the_same_topics_never_see_each_other() {
         );
     }
 }
+
+/// With `--clock sim`, a service stamps its samples in the simulator's
+/// time: scans published 20 ms apart in wall time at time-scale 20 are
+/// about 400 ms apart in their stamps, and every stamp is a whole tick.
+#[test]
+fn services_stamp_in_the_simulated_clock() {
+    let mut sut = TestDomain::new("simclock");
+    sut.spawn(&["run", "sim-clock", "--time-scale", "20", "--tick", "5ms"]);
+    let ticks = sut.run(&[
+        "echo",
+        "clock",
+        "--json",
+        "--count",
+        "10",
+        "--timeout",
+        "20s",
+    ]);
+    assert!(ticks.status.success(), "{}", ticks.stderr);
+    let ticks: Vec<agv_shared::msg::ClockTick> = ticks
+        .stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("tick"))
+        .collect();
+    for pair in ticks.windows(2) {
+        // Consecutive ticks (the first may be history): exactly one tick apart.
+        if pair[1].header.seq == pair[0].header.seq + 1 {
+            assert_eq!(pair[1].header.stamp_ns - pair[0].header.stamp_ns, 5_000_000);
+        }
+        assert_eq!(pair[1].time_scale, 20.0);
+    }
+
+    sut.spawn(&["--clock", "sim", "run", "scan-pattern", "--rate-hz", "50"]);
+    let scans = sut.run(&[
+        "echo",
+        "scan/front",
+        "--json",
+        "--count",
+        "10",
+        "--timeout",
+        "20s",
+    ]);
+    assert!(scans.status.success(), "{}", scans.stderr);
+    let stamps: Vec<u64> = scans
+        .stdout
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<ScanFrame>(l)
+                .expect("scan")
+                .header
+                .stamp_ns
+        })
+        .collect();
+    assert!(stamps.iter().all(|s| s % 5_000_000 == 0), "{stamps:?}");
+    let span_ns = stamps[stamps.len() - 1] - stamps[1];
+    // 8 wall intervals of 20 ms at 20x are 3.2 s simulated; a wall clock
+    // would give 0.16 s. Bounds are generous for a loaded machine.
+    assert!(
+        span_ns > 1_000_000_000,
+        "stamps span only {span_ns} ns: {stamps:?}"
+    );
+}

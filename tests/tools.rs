@@ -40,7 +40,7 @@ fn topics_lists_live_publishers() {
 #[test]
 fn echo_prints_complete_samples() {
     let mut sut = TestDomain::new("echo");
-    sut.spawn(&["run", "scan-pattern", "--rate-hz", "50", "--serial", "7"]);
+    let publisher = sut.spawn(&["run", "scan-pattern", "--rate-hz", "50", "--serial", "7"]);
     let done = sut.run(&[
         "echo",
         "scan/front",
@@ -70,6 +70,22 @@ fn echo_prints_complete_samples() {
         human.stdout
     );
     assert!(human.stdout.contains("1081 in all"), "{}", human.stdout);
+
+    // The service's heartbeat names it and its pid.
+    let beat = sut.run(&[
+        "echo",
+        "heartbeat",
+        "--json",
+        "--count",
+        "1",
+        "--timeout",
+        "20s",
+    ]);
+    assert!(beat.status.success(), "{}", beat.stderr);
+    let beat: serde_json::Value = serde_json::from_str(beat.stdout.trim()).expect("json");
+    assert_eq!(beat["service"], "scan-pattern");
+    assert_eq!(beat["pid"], publisher.pid);
+    assert_eq!(beat["state"], 1, "running");
 }
 
 /// `agv hz` measures the publisher's rate (50 Hz, bounds generous for a

@@ -3,9 +3,11 @@
 //! simulated clock (published on the `clock` topic by the simulator) in sim.
 //! Every sample stamp is in this clock.
 use crate::msg::ClockTick;
-use crate::transport::Subscriber;
+use crate::topics::CLOCK;
+use crate::transport::{Publisher, Subscriber, TransportError};
 use core::cell::Cell;
 use core::time::Duration;
+use iceoryx2::prelude::*;
 
 /// A point in the run's clock, ns.
 #[derive(Debug, Default, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -137,6 +139,58 @@ impl Clock for SimClock {
     fn now(&self) -> Stamp {
         self.refresh();
         Stamp(self.last.get().map_or(0, |t| t.header.stamp_ns))
+    }
+}
+
+/// Owns simulated time: advances it tick by tick and publishes each tick on
+/// the `clock` topic. Pacing (how fast ticks follow each other in wall time)
+/// is the caller's: the simulator may pace to a time-scale or run lock-step.
+pub struct SimClockSource {
+    publisher: Publisher<ClockTick>,
+    now_ns: u64,
+    tick_ns: u64,
+    time_scale: f64,
+}
+
+impl SimClockSource {
+    /// Simulated time starts at `start` and advances by `tick` per
+    /// [`SimClockSource::advance`]; `time_scale` is only reported.
+    pub fn new(
+        node: &Node<ipc::Service>,
+        start: Stamp,
+        tick: Duration,
+        time_scale: f64,
+    ) -> Result<Self, TransportError> {
+        Ok(Self {
+            publisher: Publisher::new(node, &CLOCK)?,
+            now_ns: start.ns(),
+            tick_ns: duration_ns(tick).max(1),
+            time_scale,
+        })
+    }
+
+    /// Advances by one tick and publishes the new time.
+    pub fn advance(&mut self) -> Result<Stamp, TransportError> {
+        self.now_ns = self.now_ns.saturating_add(self.tick_ns);
+        let tick = ClockTick {
+            wall_ns: MonotonicClock::now_ns(),
+            time_scale: self.time_scale,
+            tick_ns: self.tick_ns,
+            ..ClockTick::default()
+        };
+        self.publisher.publish(tick, Stamp(self.now_ns))?;
+        Ok(Stamp(self.now_ns))
+    }
+
+    /// The tick length.
+    pub fn tick(&self) -> Duration {
+        Duration::from_nanos(self.tick_ns)
+    }
+}
+
+impl Clock for SimClockSource {
+    fn now(&self) -> Stamp {
+        Stamp(self.now_ns)
     }
 }
 

@@ -568,6 +568,106 @@ pub fn cleanup_dead_nodes(domain: &Domain) -> CleanupReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::msg::NavPose;
+    use crate::topics::POSE_NAV;
+
+    /// A domain private to one test, cleaned on drop.
+    struct TestDomain(Domain);
+    impl TestDomain {
+        fn new(test: &str) -> Self {
+            Self(Domain::new(&format!("u{}-{test}", std::process::id())).expect("name"))
+        }
+    }
+    impl Drop for TestDomain {
+        fn drop(&mut self) {
+            let _ = self.0.clean(true);
+        }
+    }
+
+    #[test]
+    fn wait_loop_wakes_on_data_then_reports_a_missed_deadline() {
+        let domain = TestDomain::new("waitloop");
+        let node = domain.0.node("sut").expect("node");
+        let mut publisher = Publisher::new(&node, &POSE_NAV).expect("publisher");
+        let sut = Subscriber::new(&node, &POSE_NAV).expect("subscriber");
+        for i in 0..3 {
+            let pose = NavPose {
+                x_m: f64::from(i),
+                ..NavPose::default()
+            };
+            assert_eq!(publisher.publish(pose, Stamp(100 + i as u64)), Ok(i as u64));
+        }
+        let mut seen = Vec::new();
+        let mut wakes = Vec::new();
+        let exit = wait_loop(
+            &[(&sut as &dyn Input, Some(Duration::from_millis(20)))],
+            None,
+            |wake| {
+                wakes.push(wake);
+                match wake {
+                    Wake::Data(0) => {
+                        sut.drain(|p| seen.push((p.header.seq, p.header.stamp_ns, p.x_m)))
+                            .expect("drain");
+                        ControlFlow::Continue(())
+                    }
+                    Wake::Missed(0) => ControlFlow::Break(()),
+                    _ => ControlFlow::Continue(()),
+                }
+            },
+        )
+        .expect("wait loop");
+        assert_eq!(exit, LoopExit::Stopped);
+        assert_eq!(seen, vec![(0, 100, 0.0), (1, 101, 1.0), (2, 102, 2.0)]);
+        assert_eq!(wakes.first(), Some(&Wake::Data(0)));
+        assert_eq!(wakes.last(), Some(&Wake::Missed(0)));
+        assert_eq!(sut.stats().received, 3);
+        assert_eq!(sut.stats().lost, 0);
+        assert_eq!(sut.latest().map(|p| p.x_m), Some(2.0));
+    }
+
+    #[test]
+    fn overflowing_subscriber_loses_oldest_and_counts_the_gap() {
+        let domain = TestDomain::new("overflow");
+        let node = domain.0.node("sut").expect("node");
+        let mut publisher = Publisher::new(&node, &POSE_NAV).expect("publisher");
+        let sut = Subscriber::new(&node, &POSE_NAV).expect("subscriber");
+        let sent = POSE_NAV.qos.subscriber_buffer as u64 + 3;
+        for i in 0..sent {
+            publisher
+                .publish(NavPose::default(), Stamp(i))
+                .expect("publish never blocks");
+        }
+        let mut seqs = Vec::new();
+        sut.drain(|p| seqs.push(p.header.seq)).expect("drain");
+        assert_eq!(seqs.len(), POSE_NAV.qos.subscriber_buffer);
+        assert_eq!(seqs.last(), Some(&(sent - 1)), "newest kept");
+        // The first sample received sets the baseline; from then on every
+        // overwritten sample shows as a gap in the sequence.
+        assert_eq!(sut.stats().lost, 0);
+        let more = POSE_NAV.qos.subscriber_buffer as u64 + 2;
+        for i in 0..more {
+            publisher
+                .publish(NavPose::default(), Stamp(100 + i))
+                .expect("publish");
+        }
+        sut.drain(|_| {}).expect("drain");
+        assert_eq!(sut.stats().lost, 2);
+        assert_eq!(sut.stats().last_seq, Some(sent + more - 1));
+    }
+
+    #[test]
+    fn polling_a_topic_without_events_is_refused_by_the_wait_loop() {
+        let domain = TestDomain::new("noevents");
+        let node = domain.0.node("sut").expect("node");
+        let sut = Subscriber::new(&node, &crate::topics::WHEELS_STATE).expect("subscriber");
+        let result = wait_loop(&[(&sut as &dyn Input, None)], None, |_| {
+            ControlFlow::Break(())
+        });
+        assert!(
+            matches!(result, Err(TransportError::Wait { .. })),
+            "{result:?}"
+        );
+    }
 
     #[test]
     fn freshness_compares_age_with_deadline() {

@@ -3,9 +3,25 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::time::Duration;
 
+/// Topics, for the help texts (a test keeps this in step with the registry).
+pub const TOPICS_HELP: &str = "Topics: scan/front, pose/nav, pose/fused, tracks, goal, drive/command, \
+wheels/state, motor/command, motor/feedback, heartbeat, clock";
+
+const EXAMPLES: &str = "\
+Examples:
+  agv run scan-pattern --rate-hz 25 &     # a stand-in scanner in domain 'agv'
+  agv topics                              # what is publishing
+  agv hz scan/front                       # rate and age, once a second
+  agv echo scan/front --count 1 --json    # one sample, every field
+  agv --domain test1 clean                # remove domain test1's shared memory
+
+Exit codes: 0 success or clean stop (SIGINT/SIGTERM), 1 bad configuration or
+usage (nothing started), 2 runtime fault. Logs go to stderr; RUST_LOG=debug
+for more.";
+
 /// agv: autonomy stack for differential-drive AGVs, as iceoryx2 microservices.
 #[derive(Debug, Parser)]
-#[command(name = "agv", version, about, long_about = None, propagate_version = true)]
+#[command(name = "agv", version, about, long_about = None, propagate_version = true, after_help = EXAMPLES)]
 pub struct Cli {
     /// Options every command takes.
     #[command(flatten)]
@@ -105,6 +121,7 @@ pub struct TopicsArgs {
 
 /// `agv echo`.
 #[derive(Debug, Clone, Args)]
+#[command(after_help = TOPICS_HELP)]
 pub struct EchoArgs {
     /// Topic name (see `agv topics`), e.g. scan/front.
     pub topic: String,
@@ -121,6 +138,7 @@ pub struct EchoArgs {
 
 /// `agv hz`.
 #[derive(Debug, Clone, Args)]
+#[command(after_help = TOPICS_HELP)]
 pub struct HzArgs {
     /// Topic name, e.g. scan/front.
     pub topic: String,
@@ -179,6 +197,13 @@ mod tests {
         assert_eq!(parse_duration("1.5"), Ok(Duration::from_millis(1500)));
         assert!(parse_duration("-1s").is_err());
         assert!(parse_duration("soon").is_err());
+    }
+
+    #[test]
+    fn topics_help_names_every_topic() {
+        let listed = TOPICS_HELP.trim_start_matches("Topics: ");
+        let listed: Vec<&str> = listed.split(", ").collect();
+        assert_eq!(listed, agv_shared::topics::ALL);
     }
 
     #[test]

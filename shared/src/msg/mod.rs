@@ -224,8 +224,10 @@ mod type_name_tests {
 
     #[test]
     fn samples_round_trip_through_json() {
-        let mut scan = ScanFrame::default();
-        scan.count = 3;
+        let mut scan = ScanFrame {
+            count: 3,
+            ..ScanFrame::default()
+        };
         scan.ranges_m[1] = 2.5;
         scan.beam_status[1] = BeamStatus::Valid as u8;
         let text = serde_json::to_string(&scan).expect("serialise");
@@ -243,11 +245,15 @@ mod type_name_tests {
 
     #[test]
     fn corrupt_counts_cannot_index_out_of_bounds() {
-        let mut scan = ScanFrame::default();
-        scan.count = u32::MAX;
+        let scan = ScanFrame {
+            count: u32::MAX,
+            ..ScanFrame::default()
+        };
         assert_eq!(scan.len(), SCAN_CAPACITY);
-        let mut tracks = TrackList::default();
-        tracks.count = 1000;
+        let tracks = TrackList {
+            count: 1000,
+            ..TrackList::default()
+        };
         assert_eq!(tracks.tracks().len(), TRACK_CAPACITY);
     }
 }

@@ -70,6 +70,26 @@ pub enum Command {
     Hz(HzArgs),
     /// Remove the domain's shared memory and directories completely.
     Clean(CleanArgs),
+    /// Drive the thesis' 20 s speed and turn profile (Figs. 5.2-5.6) through
+    /// the servo and the plant model, in process, and report the errors.
+    Profile(ProfileArgs),
+}
+
+/// `agv profile`.
+#[derive(Debug, Clone, Args)]
+pub struct ProfileArgs {
+    /// Write the full report (errors, gains, 100 Hz time series) as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<std::path::PathBuf>,
+    /// Vehicle and motor parameters (TOML); default: the thesis vehicle.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
+    /// Servo weight on the integral of the speed error.
+    #[arg(long, default_value_t = 100.0, value_parser = positive_f64)]
+    pub q_integral: f64,
+    /// Servo weight on the voltage.
+    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
+    pub r_voltage: f64,
 }
 
 /// The services `agv run` can start.

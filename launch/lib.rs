@@ -5,6 +5,7 @@
 pub mod cli;
 pub mod context;
 pub mod exit;
+pub mod profile;
 pub mod scan_pattern;
 pub mod sim_clock;
 pub mod tools;

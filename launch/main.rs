@@ -1,7 +1,7 @@
 //! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
-use agv::{scan_pattern, sim_clock, tools};
+use agv::{profile, scan_pattern, sim_clock, tools};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -17,6 +17,7 @@ fn main() -> ExitCode {
         Command::Echo(args) => tools::echo::run(&cli.common, &args),
         Command::Hz(args) => tools::hz::run(&cli.common, &args),
         Command::Clean(args) => tools::clean::run(&cli.common, &args),
+        Command::Profile(args) => profile::run(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

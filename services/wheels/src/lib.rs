@@ -2,6 +2,10 @@
 //! an argument).
 #![warn(missing_docs)]
 
+pub mod drive;
+pub mod kinematics;
 pub mod lqr;
 pub mod model;
+pub mod plant;
+pub mod profile;
 pub mod servo;

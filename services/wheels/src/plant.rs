@@ -1,0 +1,103 @@
+//! The simulated vehicle: two BLDC motors integrated finer than the control
+//! period (RK4), and the differential drive on top. Used by `agv run plant`
+//! and by the in-process profile and simulation.
+use crate::kinematics::{DiffDrive, Pose2, WheelSpeeds};
+use crate::model::MotorModel;
+use nalgebra::Vector2;
+
+/// Integration sub-steps per control period: the motor's electrical pole
+/// (795 rad/s) needs steps well under 1 ms; 20 keep RK4 within 1e-7 of the
+/// exact ZOH solution.
+pub const SUBSTEPS: usize = 20;
+
+/// Two motors and a vehicle.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    motor: MotorModel,
+    drive: DiffDrive,
+    left: Vector2<f64>,
+    right: Vector2<f64>,
+    pose: Pose2,
+}
+
+impl Plant {
+    /// A plant at rest at `pose`.
+    pub fn new(motor: MotorModel, drive: DiffDrive, pose: Pose2) -> Self {
+        Self {
+            motor,
+            drive,
+            left: Vector2::zeros(),
+            right: Vector2::zeros(),
+            pose,
+        }
+    }
+
+    /// Applies the voltages (clipped to the supply, as the driver does) for
+    /// `dt` seconds.
+    pub fn step(&mut self, left_v: f64, right_v: f64, dt: f64) {
+        let limit = self.motor.supply_v;
+        let (ul, ur) = (left_v.clamp(-limit, limit), right_v.clamp(-limit, limit));
+        let h = dt / SUBSTEPS as f64;
+        for _ in 0..SUBSTEPS {
+            let before = self.wheels();
+            self.left = rk4(&self.motor, self.left, ul, h);
+            self.right = rk4(&self.motor, self.right, ur, h);
+            let after = self.wheels();
+            // Trapezoid over the sub-step for the vehicle motion.
+            let (v0, w0) = self.drive.forward(before);
+            let (v1, w1) = self.drive.forward(after);
+            self.pose = self
+                .drive
+                .integrate(self.pose, 0.5 * (v0 + v1), 0.5 * (w0 + w1), h);
+        }
+    }
+
+    /// Wheel angular speeds, rad/s.
+    pub fn wheels(&self) -> WheelSpeeds {
+        WheelSpeeds {
+            left: self.left[0],
+            right: self.right[0],
+        }
+    }
+
+    /// True pose.
+    pub fn pose(&self) -> Pose2 {
+        self.pose
+    }
+
+    /// Forward speed and turn rate.
+    pub fn twist(&self) -> (f64, f64) {
+        self.drive.forward(self.wheels())
+    }
+}
+
+fn rk4(m: &MotorModel, x: Vector2<f64>, u: f64, h: f64) -> Vector2<f64> {
+    let f = |x: Vector2<f64>| m.a() * x + m.b() * u;
+    let k1 = f(x);
+    let k2 = f(x + k1 * (h / 2.0));
+    let k3 = f(x + k2 * (h / 2.0));
+    let k4 = f(x + k3 * h);
+    x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use agv_shared::params::{MotorParams, VehicleParams};
+
+    #[test]
+    fn plant_agrees_with_the_exact_zoh_model() {
+        let motor = MotorModel::from_params(&MotorParams::default());
+        let drive = DiffDrive::from_params(&VehicleParams::default());
+        let mut plant = Plant::new(motor, drive, Pose2::default());
+        let d = motor.zoh(1e-3);
+        let mut x = Vector2::zeros();
+        for k in 0..500 {
+            let u = if k < 250 { 1.2 } else { -0.4 };
+            plant.step(u, u, 1e-3);
+            x = d.phi * x + d.gamma * u;
+            let err = (plant.wheels().left - x[0]).abs();
+            assert!(err < 1e-7 * x[0].abs().max(1.0), "step {k}: {err}");
+        }
+    }
+}

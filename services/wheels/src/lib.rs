@@ -2,7 +2,10 @@
 //! an argument).
 #![warn(missing_docs)]
 
+pub mod controller;
 pub mod drive;
+pub mod field;
+pub mod fusion;
 pub mod kinematics;
 pub mod lqr;
 pub mod model;

@@ -1,0 +1,492 @@
+//! One cycle of the wheel loop, pure (ros2_control's `update`): inputs and
+//! the time in, voltages and the state to report out. Safety lives here,
+//! independent of every other process:
+//! * a drive command past its valid-until (or none) means a controlled stop
+//!   at the configured deceleration, from the first cycle after expiry, and
+//!   the vehicle stays stopped until a newer, valid command arrives;
+//! * a valid return inside the protective field, or a scan older than its
+//!   deadline, means stop;
+//! * motor feedback that is missing, stale or not finite means 0 V and a
+//!   reset servo (nothing to close the loop on).
+use crate::drive::{DriveServo, TwistReference, Voltages, heading_rate, rate_limit};
+use crate::field::{FieldConfig, triggered};
+use crate::fusion::{FusionConfig, PoseFusion};
+use crate::kinematics::{DiffDrive, WheelSpeeds};
+use crate::lqr::DesignError;
+use crate::model::MotorModel;
+use crate::servo::{ServoWeights, WheelServo, design};
+use agv_shared::msg::{
+    DriveCommand, DriveMode, MotorFeedback, NavPose, NavStatus, ScanFrame, StopReason,
+};
+use agv_shared::params::Params;
+
+/// Loop settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopConfig {
+    /// Control period, s.
+    pub period_s: f64,
+    /// Motor feedback older than this is missing, ns.
+    pub feedback_timeout_ns: u64,
+    /// A scan older than this stops the vehicle, ns.
+    pub scan_timeout_ns: u64,
+    /// Heading loop gain, (rad/s) per rad.
+    pub heading_gain: f64,
+    /// Deceleration of an emergency stop, m/s^2.
+    pub emergency_decel_mps2: f64,
+    /// Whether the protective field is watched (off only for bench tests
+    /// without a scanner).
+    pub protective_field: bool,
+    /// Servo weights.
+    pub weights: ServoWeights,
+}
+
+impl Default for LoopConfig {
+    fn default() -> Self {
+        Self {
+            period_s: 1e-3,
+            feedback_timeout_ns: 20_000_000,
+            // Two LMS-151 periods at 25 Hz plus slack.
+            scan_timeout_ns: 200_000_000,
+            heading_gain: 1.5,
+            emergency_decel_mps2: 1.5,
+            protective_field: true,
+            weights: ServoWeights::default(),
+        }
+    }
+}
+
+/// The latest inputs, as the process has them this cycle.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Inputs<'a> {
+    /// Latest drive command.
+    pub command: Option<&'a DriveCommand>,
+    /// Latest motor feedback.
+    pub feedback: Option<&'a MotorFeedback>,
+    /// Latest scan.
+    pub scan: Option<&'a ScanFrame>,
+    /// A NAV fix that arrived since the last cycle.
+    pub nav: Option<&'a NavPose>,
+}
+
+/// What one cycle decided.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Output {
+    /// Voltages to apply.
+    pub voltages: Voltages,
+    /// Whether the motors are enabled (false: 0 V, feedback missing).
+    pub enabled: bool,
+    /// Why the vehicle is not driving (None while driving).
+    pub stop_reason: Option<StopReason>,
+    /// Measured wheel speeds.
+    pub wheels: WheelSpeeds,
+    /// Wheel speed references.
+    pub wheel_refs: WheelSpeeds,
+    /// Speed and turn-rate references after limits.
+    pub v_ref: f64,
+    /// Turn-rate reference.
+    pub omega_ref: f64,
+    /// Measured forward speed and turn rate.
+    pub v: f64,
+    /// Measured turn rate.
+    pub omega: f64,
+}
+
+/// The wheel loop's state.
+#[derive(Debug, Clone)]
+pub struct WheelController {
+    config: LoopConfig,
+    params: Params,
+    field: FieldConfig,
+    servo: DriveServo,
+    fusion: PoseFusion,
+    v_ref: f64,
+    omega_ref: f64,
+    last_nav_seq: Option<u64>,
+}
+
+impl WheelController {
+    /// Designs the servo and checks it; refuses an unstable design.
+    pub fn new(params: &Params, config: LoopConfig) -> Result<Self, DesignError> {
+        let motor = MotorModel::from_params(&params.motor);
+        let kinematics = DiffDrive::from_params(&params.vehicle);
+        let servo = WheelServo::new(design(&motor, config.period_s, &config.weights)?, motor);
+        let v = &params.vehicle;
+        Ok(Self {
+            config,
+            params: *params,
+            field: FieldConfig {
+                front_m: v.footprint_length_m / 2.0,
+                half_width_m: v.footprint_width_m / 2.0,
+                margin_m: 0.3,
+                side_margin_m: 0.1,
+                decel_mps2: v.stop_decel_mps2,
+                min_points: 2,
+            },
+            servo: DriveServo::new(kinematics, servo),
+            fusion: PoseFusion::new(FusionConfig::default()),
+            v_ref: 0.0,
+            omega_ref: 0.0,
+            last_nav_seq: None,
+        })
+    }
+
+    /// The pose filter.
+    pub fn fusion(&self) -> &PoseFusion {
+        &self.fusion
+    }
+
+    /// Sets the pose (e.g. the scenario's start) before the first fix.
+    pub fn set_pose(&mut self, now_ns: u64, x: f64, y: f64, heading: f64) {
+        self.fusion.reset(now_ns, x, y, heading, 0.05);
+    }
+
+    /// One control cycle at `now_ns`.
+    pub fn update(&mut self, now_ns: u64, inputs: &Inputs<'_>) -> Output {
+        let kinematics = *self.servo.kinematics();
+        // Feedback first: without it there is no loop to close.
+        let feedback = inputs.feedback.filter(|f| {
+            now_ns.saturating_sub(f.header.stamp_ns) <= self.config.feedback_timeout_ns
+                && f.left_radps.is_finite()
+                && f.right_radps.is_finite()
+                && f.fault == 0
+        });
+        let Some(feedback) = feedback else {
+            self.servo.reset();
+            self.v_ref = 0.0;
+            self.omega_ref = 0.0;
+            return Output {
+                enabled: false,
+                stop_reason: Some(StopReason::MotorFeedback),
+                ..Output::default()
+            };
+        };
+        let wheels = WheelSpeeds {
+            left: f64::from(feedback.left_radps),
+            right: f64::from(feedback.right_radps),
+        };
+        let (v, omega) = kinematics.forward(wheels);
+        self.fusion.predict(
+            now_ns,
+            v * self.config.period_s,
+            omega * self.config.period_s,
+        );
+        if let Some(nav) = inputs.nav
+            && self.last_nav_seq != Some(nav.header.seq)
+        {
+            self.last_nav_seq = Some(nav.header.seq);
+            if nav.status == u8::from(NavStatus::Valid) {
+                self.fusion
+                    .correct(nav.header.stamp_ns, nav.x_m, nav.y_m, nav.heading_rad);
+            }
+        }
+
+        // The field is sized for the faster of the current speed and the
+        // commanded one: a vehicle stopped by an object must not start
+        // again into it just because its stopping distance shrank at rest.
+        let commanded = inputs.command.map_or(0.0, |c| f64::from(c.speed_mps).abs());
+        let stop = self.stop_reason(now_ns, inputs, v.abs().max(commanded));
+        let vehicle = &self.params.vehicle;
+        let dt = self.config.period_s;
+        let (v_target, omega_target, decel) = match (stop, inputs.command) {
+            (None, Some(cmd)) => {
+                let heading = self.fusion.estimate().0[2];
+                let omega = heading_rate(
+                    f64::from(cmd.heading_rad),
+                    heading,
+                    0.0,
+                    self.config.heading_gain,
+                    vehicle.max_turn_rate_radps,
+                );
+                let speed =
+                    f64::from(cmd.speed_mps).clamp(-vehicle.max_speed_mps, vehicle.max_speed_mps);
+                (speed, omega, vehicle.stop_decel_mps2)
+            }
+            (Some(StopReason::Emergency | StopReason::ProtectiveField), _) => {
+                (0.0, 0.0, self.config.emergency_decel_mps2)
+            }
+            _ => (0.0, 0.0, vehicle.stop_decel_mps2),
+        };
+        // Accelerate at the limit, brake at the stop deceleration.
+        let speeding_up = v_target.abs() > self.v_ref.abs();
+        let v_step = if speeding_up {
+            vehicle.max_accel_mps2
+        } else {
+            decel
+        } * dt;
+        let v_next = rate_limit(self.v_ref, v_target, v_step);
+        // Turn rate changes over about half a second at most.
+        let omega_step = 2.0 * vehicle.max_turn_rate_radps * dt;
+        let omega_next = rate_limit(self.omega_ref, omega_target, omega_step);
+        let reference = TwistReference {
+            v: v_next,
+            v_accel: (v_next - self.v_ref) / dt,
+            omega: omega_next,
+            omega_accel: (omega_next - self.omega_ref) / dt,
+        };
+        self.v_ref = v_next;
+        self.omega_ref = omega_next;
+        let voltages = self.servo.step(wheels, reference);
+        Output {
+            voltages,
+            enabled: true,
+            stop_reason: stop,
+            wheels,
+            wheel_refs: kinematics.inverse(v_next, omega_next),
+            v_ref: v_next,
+            omega_ref: omega_next,
+            v,
+            omega,
+        }
+    }
+
+    fn stop_reason(
+        &self,
+        now_ns: u64,
+        inputs: &Inputs<'_>,
+        field_speed: f64,
+    ) -> Option<StopReason> {
+        // An expired command stays expired (time only moves forward), so the
+        // vehicle stays stopped until a newer command with a later
+        // valid-until arrives; no extra latch is needed.
+        let command_stop = match inputs.command {
+            None => Some(StopReason::NoCommand),
+            Some(cmd) if now_ns > cmd.valid_until_ns => Some(StopReason::StaleCommand),
+            Some(cmd) => match cmd.mode() {
+                DriveMode::Drive => None,
+                DriveMode::Stop => Some(StopReason::Commanded),
+                DriveMode::Emergency => Some(StopReason::Emergency),
+            },
+        };
+        if command_stop.is_some() {
+            return command_stop;
+        }
+        if self.config.protective_field {
+            match inputs.scan {
+                Some(scan)
+                    if now_ns.saturating_sub(scan.header.stamp_ns)
+                        <= self.config.scan_timeout_ns =>
+                {
+                    if triggered(&self.field, scan, field_speed) {
+                        return Some(StopReason::ProtectiveField);
+                    }
+                }
+                _ => return Some(StopReason::StaleScan),
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Pose2;
+    use crate::plant::Plant;
+    use agv_shared::msg::{BeamStatus, Header};
+
+    const MS: u64 = 1_000_000;
+
+    struct Rig {
+        sut: WheelController,
+        plant: Plant,
+        now: u64,
+        seq: u64,
+        latest_cmd: Option<DriveCommand>,
+    }
+
+    fn clear_scan(now: u64, obstacle_x: Option<f32>) -> ScanFrame {
+        let mut scan = ScanFrame {
+            header: Header {
+                seq: 0,
+                stamp_ns: now,
+            },
+            start_angle_rad: -135f32.to_radians(),
+            angle_step_rad: 0.5f32.to_radians(),
+            count: 541,
+            mount_x_m: 0.45,
+            ..ScanFrame::default()
+        };
+        for i in 0..541 {
+            let cos = scan.angle_rad(i).cos();
+            match obstacle_x {
+                Some(x) if cos > 0.05 => {
+                    scan.ranges_m[i] = (x - 0.45) / cos;
+                    scan.beam_status[i] = BeamStatus::Valid.into();
+                }
+                _ => scan.beam_status[i] = BeamStatus::NoEcho.into(),
+            }
+        }
+        scan
+    }
+
+    impl Rig {
+        fn new() -> Self {
+            let params = Params::default();
+            let sut = WheelController::new(&params, LoopConfig::default()).expect("design");
+            let plant = Plant::new(
+                MotorModel::from_params(&params.motor),
+                DiffDrive::from_params(&params.vehicle),
+                Pose2::default(),
+            );
+            Self {
+                sut,
+                plant,
+                now: 0,
+                seq: 0,
+                latest_cmd: None,
+            }
+        }
+
+        /// Runs `ms` cycles; `command` decides the drive command each
+        /// cycle (None: nothing new); returns the last output.
+        fn run(
+            &mut self,
+            ms: u64,
+            command: &mut dyn FnMut(u64) -> Option<DriveCommand>,
+            obstacle_x: Option<f32>,
+            feedback_ok: bool,
+        ) -> Output {
+            let mut out = Output::default();
+            for _ in 0..ms {
+                self.now += MS;
+                if let Some(c) = command(self.now) {
+                    self.latest_cmd = Some(c);
+                }
+                let w = self.plant.wheels();
+                let feedback = MotorFeedback {
+                    header: Header {
+                        seq: self.seq,
+                        stamp_ns: self.now,
+                    },
+                    left_radps: w.left as f32,
+                    right_radps: w.right as f32,
+                    ..MotorFeedback::default()
+                };
+                self.seq += 1;
+                let scan = clear_scan(self.now, obstacle_x);
+                out = self.sut.update(
+                    self.now,
+                    &Inputs {
+                        command: self.latest_cmd.as_ref(),
+                        feedback: feedback_ok.then_some(&feedback),
+                        scan: Some(&scan),
+                        nav: None,
+                    },
+                );
+                let (l, r) = if out.enabled {
+                    (out.voltages.left, out.voltages.right)
+                } else {
+                    (0.0, 0.0)
+                };
+                self.plant.step(l, r, 1e-3);
+            }
+            out
+        }
+    }
+
+    fn drive(now: u64, speed: f32, seq: u64) -> DriveCommand {
+        DriveCommand {
+            header: Header { seq, stamp_ns: now },
+            valid_until_ns: now + 100 * MS,
+            speed_mps: speed,
+            heading_rad: 0.0,
+            mode: DriveMode::Drive.into(),
+            ..DriveCommand::default()
+        }
+    }
+
+    /// Commands at 25 Hz for `until_ns`, then none.
+    fn planner(until_ns: u64) -> impl FnMut(u64) -> Option<DriveCommand> {
+        let mut seq = 0;
+        move |now| {
+            (now <= until_ns && now % (40 * MS) == 0).then(|| {
+                seq += 1;
+                drive(now, 0.25, seq)
+            })
+        }
+    }
+
+    #[test]
+    fn fresh_commands_drive_and_stale_ones_stop_the_vehicle() {
+        let mut rig = Rig::new();
+        let out = rig.run(4000, &mut planner(10_000 * MS), None, true);
+        assert_eq!(out.stop_reason, None);
+        assert!((out.v - 0.25).abs() < 0.01, "{}", out.v);
+
+        // The planner goes silent at 5 s: the last command expires 100 ms
+        // after it was sent and the stop starts in the next cycle.
+        let mut rig = Rig::new();
+        rig.run(5000, &mut planner(5000 * MS), None, true);
+        let out = rig.run(150, &mut |_| None, None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::StaleCommand));
+        // 0.25 m/s at 0.5 m/s^2 takes 0.5 s; give it a second.
+        let out = rig.run(1000, &mut |_| None, None, true);
+        assert!(out.v.abs() < 1e-3, "{}", out.v);
+        assert!(out.wheels.left.abs() < 0.02 && out.wheels.right.abs() < 0.02);
+        assert_eq!(out.stop_reason, Some(StopReason::StaleCommand));
+
+        // A fresh command drives again.
+        let mut seq = 100;
+        let out = rig.run(
+            3000,
+            &mut |now| {
+                seq += 1;
+                (now % (40 * MS) == 0).then(|| drive(now, 0.25, seq))
+            },
+            None,
+            true,
+        );
+        assert_eq!(out.stop_reason, None);
+        assert!(out.v > 0.2, "{}", out.v);
+    }
+
+    #[test]
+    fn an_object_in_the_protective_field_stops_despite_fresh_commands() {
+        let mut rig = Rig::new();
+        rig.run(3000, &mut planner(u64::MAX), None, true);
+        // A wall 0.35 m ahead of the front: inside the field for 0.25 m/s
+        // (0.0625 m stopping distance + 0.3 m margin).
+        let out = rig.run(1500, &mut planner(u64::MAX), Some(0.5 + 0.35), true);
+        assert_eq!(out.stop_reason, Some(StopReason::ProtectiveField));
+        assert!(out.v.abs() < 1e-3, "{}", out.v);
+        // Cleared: drives again.
+        let out = rig.run(3000, &mut planner(u64::MAX), None, true);
+        assert_eq!(out.stop_reason, None);
+        assert!(out.v > 0.2);
+    }
+
+    #[test]
+    fn missing_feedback_disables_the_motors_and_says_why() {
+        let mut rig = Rig::new();
+        rig.run(1000, &mut planner(u64::MAX), None, true);
+        let out = rig.run(30, &mut planner(u64::MAX), None, false);
+        assert!(!out.enabled);
+        assert_eq!(out.stop_reason, Some(StopReason::MotorFeedback));
+    }
+
+    #[test]
+    fn a_stale_scan_stops_the_vehicle() {
+        let mut rig = Rig::new();
+        let mut cmd = planner(u64::MAX);
+        rig.run(500, &mut cmd, None, true);
+        let feedback = MotorFeedback {
+            header: Header {
+                seq: 0,
+                stamp_ns: rig.now,
+            },
+            ..MotorFeedback::default()
+        };
+        let old_scan = clear_scan(rig.now - 300 * MS, None);
+        let command = drive(rig.now, 0.25, 999);
+        let out = rig.sut.update(
+            rig.now,
+            &Inputs {
+                command: Some(&command),
+                feedback: Some(&feedback),
+                scan: Some(&old_scan),
+                nav: None,
+            },
+        );
+        assert_eq!(out.stop_reason, Some(StopReason::StaleScan));
+    }
+}

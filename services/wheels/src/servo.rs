@@ -82,7 +82,8 @@ pub fn design(
     let solution = dlqr(&phi, &gamma, &q, weights.r_voltage * period_s)?;
     let closed = phi - gamma * solution.k.transpose();
     let radius = spectral_radius(&closed);
-    if !(radius < 1.0) {
+    // NaN (a diverged design) must fail too.
+    if radius.is_nan() || radius >= 1.0 {
         return Err(DesignError::Unstable { magnitude: radius });
     }
     Ok(ServoDesign {

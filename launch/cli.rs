@@ -4,7 +4,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::time::Duration;
 
 /// Topics, for the help texts (a test keeps this in step with the registry).
-pub const TOPICS_HELP: &str = "Topics: scan/front, pose/nav, pose/fused, tracks, goal, drive/command, \
+pub const TOPICS_HELP: &str = "Topics: scan/front, pose/nav, pose/fused, pose/true, tracks, goal, drive/command, \
 wheels/state, motor/command, motor/feedback, heartbeat, clock";
 
 const EXAMPLES: &str = "\
@@ -70,6 +70,8 @@ pub enum Command {
     Hz(HzArgs),
     /// Remove the domain's shared memory and directories completely.
     Clean(CleanArgs),
+    /// Publish drive commands (speed, heading) at a rate: jog the vehicle.
+    Drive(DriveArgs),
     /// Drive the thesis' 20 s speed and turn profile (Figs. 5.2-5.6) through
     /// the servo and the plant model, in process, and report the errors.
     Profile(ProfileArgs),
@@ -101,6 +103,11 @@ pub enum RunService {
     /// Own simulated time: publish it on the `clock` topic, paced to wall
     /// time times a scale factor. Other processes follow with `--clock sim`.
     SimClock(SimClockArgs),
+    /// The 1 kHz wheel loop: servo, pose fusion, safe stop (hard real time).
+    Wheels(WheelsArgs),
+    /// The simulated motor driver and vehicle (two BLDC motors, the
+    /// differential drive); with `--clock sim` it owns simulated time.
+    Plant(PlantArgs),
 }
 
 /// `agv run sim-clock`.
@@ -126,6 +133,99 @@ pub struct ScanPatternArgs {
     /// Device serial number written into every scan, to tell publishers apart.
     #[arg(long, default_value_t = 0x0089_A27F)]
     pub serial: u32,
+    /// Instead of the pattern, every beam a valid return at this range, m
+    /// (an object that close all around; for protective-field checks).
+    #[arg(long, value_parser = positive_f64)]
+    pub uniform_range: Option<f64>,
+}
+
+/// `agv run wheels`.
+#[derive(Debug, Clone, Args)]
+pub struct WheelsArgs {
+    /// Vehicle and motor parameters (TOML); default: the thesis vehicle.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
+    /// Run the loop thread as SCHED_FIFO at this priority (1-99; needs
+    /// CAP_SYS_NICE or root).
+    #[arg(long, value_parser = clap::value_parser!(i32).range(1..=99))]
+    pub rt_priority: Option<i32>,
+    /// Pin the loop to this CPU.
+    #[arg(long)]
+    pub cpu: Option<usize>,
+    /// Do not mlockall (by default memory is locked; a failure is logged).
+    #[arg(long)]
+    pub no_mlock: bool,
+    /// Do not watch the raw scan (bench tests without a scanner only).
+    #[arg(long)]
+    pub no_protective_field: bool,
+    /// Initial pose before the first NAV fix: X,Y,HEADING_DEG.
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
+    pub start: Option<(f64, f64, f64)>,
+}
+
+/// `agv run plant`.
+#[derive(Debug, Clone, Args)]
+pub struct PlantArgs {
+    /// Vehicle and motor parameters (TOML); default: the thesis vehicle.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
+    /// With `--clock sim`: simulated seconds per wall second (the plant
+    /// owns simulated time and steps in lock-step with the wheel loop).
+    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
+    pub time_scale: f64,
+    /// Start pose: X,Y,HEADING_DEG.
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true, default_value = "0,0,0")]
+    pub start: (f64, f64, f64),
+    /// With `--clock sim`: how long (wall) a step waits for the wheel
+    /// loop's command before applying 0 V and moving on.
+    #[arg(long, default_value = "5ms", value_parser = parse_duration)]
+    pub lockstep_budget: Duration,
+}
+
+/// `agv drive`.
+#[derive(Debug, Clone, Args)]
+pub struct DriveArgs {
+    /// Forward speed, m/s.
+    #[arg(allow_hyphen_values = true)]
+    pub speed_mps: f64,
+    /// Heading reference in the world frame, degrees.
+    #[arg(allow_hyphen_values = true)]
+    pub heading_deg: f64,
+    /// Commands per second.
+    #[arg(long, default_value_t = 25.0, value_parser = positive_f64)]
+    pub rate_hz: f64,
+    /// Each command's validity (the wheel loop stops when it passes).
+    #[arg(long, default_value = "100ms", value_parser = parse_duration)]
+    pub valid_for: Duration,
+    /// Stop sending after this long (default: until SIGINT).
+    #[arg(long, value_parser = parse_duration)]
+    pub duration: Option<Duration>,
+    /// The command's mode.
+    #[arg(long, value_enum, default_value_t = DriveModeArg::Drive)]
+    pub mode: DriveModeArg,
+}
+
+/// `--mode` of `agv drive`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DriveModeArg {
+    /// Track speed and heading.
+    Drive,
+    /// Controlled stop.
+    Stop,
+    /// Emergency stop.
+    Emergency,
+}
+
+fn parse_pose(text: &str) -> Result<(f64, f64, f64), String> {
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{text:?} is not X,Y,HEADING_DEG"))?;
+    match parts[..] {
+        [x, y, h] if parts.iter().all(|v| v.is_finite()) => Ok((x, y, h)),
+        _ => Err(format!("{text:?} is not X,Y,HEADING_DEG")),
+    }
 }
 
 /// `agv topics`.

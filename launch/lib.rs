@@ -2,10 +2,11 @@
 //! runs one service as its own process; the tools (`topics`, `echo`, `hz`,
 //! `clean`) look into a running domain. `main.rs` only parses and maps the
 //! outcome to an exit code ([`exit`]).
+pub mod alloc_count;
 pub mod cli;
 pub mod context;
 pub mod exit;
 pub mod profile;
-pub mod scan_pattern;
-pub mod sim_clock;
+pub mod rt;
+pub mod services;
 pub mod tools;

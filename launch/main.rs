@@ -1,9 +1,14 @@
 //! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
-use agv::{profile, scan_pattern, sim_clock, tools};
+use agv::services::{drive, plant, scan_pattern, sim_clock, wheels};
+use agv::{profile, tools};
 use clap::Parser;
 use std::process::ExitCode;
+
+// Counted, so the wheel loop can publish what its cycle allocates.
+#[global_allocator]
+static ALLOCATOR: agv::alloc_count::CountingAllocator = agv::alloc_count::CountingAllocator;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -12,12 +17,15 @@ fn main() -> ExitCode {
         Command::Run { service } => match service {
             RunService::ScanPattern(args) => scan_pattern::run(&cli.common, &args),
             RunService::SimClock(args) => sim_clock::run(&cli.common, &args),
+            RunService::Wheels(args) => wheels::run(&cli.common, &args),
+            RunService::Plant(args) => plant::run(&cli.common, &args),
         },
         Command::Topics(args) => tools::topics::run(&cli.common, &args),
         Command::Echo(args) => tools::echo::run(&cli.common, &args),
         Command::Hz(args) => tools::hz::run(&cli.common, &args),
         Command::Clean(args) => tools::clean::run(&cli.common, &args),
         Command::Profile(args) => profile::run(&args),
+        Command::Drive(args) => drive::run(&cli.common, &args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -171,7 +171,17 @@ impl SimClockSource {
 
     /// Advances by one tick and publishes the new time.
     pub fn advance(&mut self) -> Result<Stamp, TransportError> {
+        self.step();
+        self.publish()
+    }
+
+    /// Advances by one tick without publishing.
+    pub fn step(&mut self) {
         self.now_ns = self.now_ns.saturating_add(self.tick_ns);
+    }
+
+    /// Publishes the current time.
+    pub fn publish(&mut self) -> Result<Stamp, TransportError> {
         let tick = ClockTick {
             wall_ns: MonotonicClock::now_ns(),
             time_scale: self.time_scale,

@@ -76,6 +76,15 @@ pub const POSE_FUSED: Topic<FusedPose> = Topic::new(
         ..SENSOR
     },
 );
+/// The true pose from the simulated plant, for the world and the judge
+/// (never used for control).
+pub const POSE_TRUE: Topic<FusedPose> = Topic::new(
+    "pose/true",
+    Qos {
+        notify: false,
+        ..SENSOR
+    },
+);
 /// Tracked obstacles, one list per scan.
 pub const TRACKS: Topic<TrackList> = Topic::new("tracks", SENSOR);
 /// Drive command from the planner, 25 Hz.
@@ -145,6 +154,7 @@ all_topics!(
     SCAN_FRONT,
     POSE_NAV,
     POSE_FUSED,
+    POSE_TRUE,
     TRACKS,
     GOAL,
     DRIVE_COMMAND,

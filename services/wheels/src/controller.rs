@@ -102,6 +102,11 @@ pub struct WheelController {
     v_ref: f64,
     omega_ref: f64,
     last_nav_seq: Option<u64>,
+    /// The protective-field verdict for the scan last checked: (seq,
+    /// stamp, speed it was checked for, triggered). A scan arrives at
+    /// 25 Hz and the loop runs at 1 kHz: re-check only for a new scan or a
+    /// higher speed.
+    field_cache: Option<(u64, u64, f64, bool)>,
 }
 
 impl WheelController {
@@ -127,6 +132,7 @@ impl WheelController {
             v_ref: 0.0,
             omega_ref: 0.0,
             last_nav_seq: None,
+            field_cache: None,
         })
     }
 
@@ -240,7 +246,7 @@ impl WheelController {
     }
 
     fn stop_reason(
-        &self,
+        &mut self,
         now_ns: u64,
         inputs: &Inputs<'_>,
         field_speed: f64,
@@ -266,7 +272,20 @@ impl WheelController {
                     if now_ns.saturating_sub(scan.header.stamp_ns)
                         <= self.config.scan_timeout_ns =>
                 {
-                    if triggered(&self.field, scan, field_speed) {
+                    let key = (scan.header.seq, scan.header.stamp_ns);
+                    let verdict = match self.field_cache {
+                        Some((seq, stamp, speed, hit))
+                            if (seq, stamp) == key && speed >= field_speed =>
+                        {
+                            hit
+                        }
+                        _ => {
+                            let hit = triggered(&self.field, scan, field_speed);
+                            self.field_cache = Some((key.0, key.1, field_speed, hit));
+                            hit
+                        }
+                    };
+                    if verdict {
                         return Some(StopReason::ProtectiveField);
                     }
                 }

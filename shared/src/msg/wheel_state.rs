@@ -64,6 +64,9 @@ pub struct WheelState {
     pub jitter_histogram: [u64; JITTER_BUCKETS],
     /// Largest wake-up lateness seen, ns.
     pub jitter_max_ns: u64,
+    /// Heap allocations made inside control cycles since start (the loop's
+    /// own code makes none; what remains is iceoryx2's, see the README).
+    pub cycle_allocations: u64,
     /// Measured wheel speeds (left, right), rad/s.
     #[serde(with = "serde_array")]
     pub wheel_radps: [f32; 2],
@@ -79,10 +82,12 @@ pub struct WheelState {
     pub omega_radps: f32,
     /// [`StopReason`] as `u8`.
     pub stop_reason: u8,
+    /// 1 while the motors are enabled.
+    pub motors_enabled: u8,
     /// Explicit padding.
-    pub _reserved: [u8; 7],
+    pub _reserved: [u8; 6],
 }
-sample!(WheelState, "agv::WheelState.v1", size = 176, align = 8);
+sample!(WheelState, "agv::WheelState.v1", size = 184, align = 8);
 
 impl WheelState {
     /// The stop reason; an unknown byte is reported as such by the caller.

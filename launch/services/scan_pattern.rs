@@ -50,6 +50,16 @@ pub fn pattern(seq: u64, serial: u32) -> ScanFrame {
     scan
 }
 
+/// Scan `seq` with every beam a valid return at `range_m`.
+pub fn uniform(seq: u64, serial: u32, range_m: f32) -> ScanFrame {
+    let mut scan = pattern(seq, serial);
+    for i in 0..PATTERN_BEAMS {
+        scan.ranges_m[i] = range_m;
+        scan.beam_status[i] = BeamStatus::Valid.into();
+    }
+    scan
+}
+
 /// Publishes [`pattern`] scans at `--rate-hz` until stopped or `--count`.
 pub fn run(common: &Common, args: &ScanPatternArgs) -> Outcome {
     let ctx = Context::open(common, "scan-pattern")?;
@@ -68,8 +78,12 @@ pub fn run(common: &Common, args: &ScanPatternArgs) -> Outcome {
             break;
         }
         let seq = scans.next_seq();
+        let scan = match args.uniform_range {
+            Some(range) => uniform(seq, args.serial, range as f32),
+            None => pattern(seq, args.serial),
+        };
         scans
-            .publish(pattern(seq, args.serial), ctx.clock.now())
+            .publish(scan, ctx.clock.now())
             .map_err(exit::runtime)?;
         heartbeat
             .beat(ctx.clock.now(), ServiceState::Running, seq + 1, 0)

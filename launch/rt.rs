@@ -1,0 +1,177 @@
+//! Real-time plumbing for the wheel loop: an absolute periodic timer on
+//! CLOCK_MONOTONIC (clock_nanosleep with TIMER_ABSTIME, so lateness does not
+//! accumulate; a WaitSet timeout has 1 ms resolution and would), SCHED_FIFO,
+//! CPU affinity, mlockall and a pre-faulted stack. Each call reports failure
+//! instead of aborting: on a development machine without privileges the
+//! loop still runs, and says what it could not get.
+use agv_shared::msg::{JITTER_BUCKET_BOUNDS_NS, JITTER_BUCKETS};
+
+fn timespec(ns: u64) -> libc::timespec {
+    libc::timespec {
+        tv_sec: (ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (ns % 1_000_000_000) as libc::c_long,
+    }
+}
+
+/// A periodic deadline schedule with jitter and overrun accounting.
+#[derive(Debug)]
+pub struct PeriodicTimer {
+    period_ns: u64,
+    next_ns: u64,
+    /// Wake-ups per lateness bucket.
+    pub histogram: [u64; JITTER_BUCKETS],
+    /// Largest lateness, ns.
+    pub max_late_ns: u64,
+    /// Periods skipped because a cycle ran a full period late or more.
+    pub overruns: u64,
+}
+
+impl PeriodicTimer {
+    /// First deadline one period after `start_ns`.
+    pub fn new(period_ns: u64, start_ns: u64) -> Self {
+        Self {
+            period_ns,
+            next_ns: start_ns + period_ns,
+            histogram: [0; JITTER_BUCKETS],
+            max_late_ns: 0,
+            overruns: 0,
+        }
+    }
+
+    /// Sleeps until the next deadline; returns it (the cycle's nominal
+    /// time) after recording how late the wake-up was.
+    pub fn wait(&mut self) -> u64 {
+        let deadline = timespec(self.next_ns);
+        // SAFETY: a valid timespec; EINTR is retried below by re-checking.
+        loop {
+            let rc = unsafe {
+                libc::clock_nanosleep(
+                    libc::CLOCK_MONOTONIC,
+                    libc::TIMER_ABSTIME,
+                    &deadline,
+                    core::ptr::null_mut(),
+                )
+            };
+            if rc != libc::EINTR {
+                break;
+            }
+            if agv_shared::clock::MonotonicClock::now_ns() >= self.next_ns {
+                break;
+            }
+        }
+        let now = agv_shared::clock::MonotonicClock::now_ns();
+        let nominal = self.next_ns;
+        self.record(now.saturating_sub(nominal));
+        self.next_ns += self.period_ns;
+        if now >= self.next_ns {
+            // A full period late: skip the missed deadlines rather than
+            // running a burst of catch-up cycles.
+            let missed = (now - self.next_ns) / self.period_ns + 1;
+            self.overruns += missed;
+            self.next_ns += missed * self.period_ns;
+        }
+        nominal
+    }
+
+    /// Adds one lateness observation.
+    pub fn record(&mut self, late_ns: u64) {
+        let bucket = JITTER_BUCKET_BOUNDS_NS
+            .iter()
+            .position(|&bound| late_ns <= bound)
+            .unwrap_or(JITTER_BUCKETS - 1);
+        self.histogram[bucket] += 1;
+        self.max_late_ns = self.max_late_ns.max(late_ns);
+    }
+}
+
+/// What the process could set up.
+#[derive(Debug, Default, Clone)]
+pub struct RtSetup {
+    /// Problems, for the log.
+    pub warnings: Vec<String>,
+}
+
+/// Locks current and future memory so a page fault cannot stall a cycle.
+pub fn lock_memory(setup: &mut RtSetup) {
+    // SAFETY: plain syscall.
+    if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
+        setup
+            .warnings
+            .push(format!("mlockall: {}", std::io::Error::last_os_error()));
+    }
+}
+
+/// Touches `bytes` of stack now, so the cycle never faults a stack page.
+pub fn prefault_stack(bytes: usize) {
+    const CHUNK: usize = 4096;
+    fn touch(depth: usize) {
+        let mut page = [0u8; CHUNK];
+        // Keep the page from being optimised away.
+        std::hint::black_box(&mut page);
+        if depth > 1 {
+            touch(depth - 1);
+        }
+    }
+    touch(bytes / CHUNK);
+}
+
+/// Switches this thread to SCHED_FIFO at `priority` (1-99).
+pub fn set_fifo(priority: i32, setup: &mut RtSetup) {
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: plain syscall on the calling thread.
+    if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
+        setup.warnings.push(format!(
+            "SCHED_FIFO {priority}: {}",
+            std::io::Error::last_os_error()
+        ));
+    }
+}
+
+/// Pins this thread to `cpu`.
+pub fn pin_cpu(cpu: usize, setup: &mut RtSetup) {
+    // SAFETY: cpu_set_t is plain data; CPU_SET bounds-checks against its size.
+    unsafe {
+        let mut set: libc::cpu_set_t = core::mem::zeroed();
+        libc::CPU_SET(cpu, &mut set);
+        if libc::sched_setaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
+            setup.warnings.push(format!(
+                "affinity cpu {cpu}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lateness_lands_in_its_bucket() {
+        let mut t = PeriodicTimer::new(1_000_000, 0);
+        t.record(5_000);
+        t.record(15_000);
+        t.record(3_000_000_000);
+        assert_eq!(t.histogram[0], 1);
+        assert_eq!(t.histogram[1], 1);
+        assert_eq!(t.histogram[JITTER_BUCKETS - 1], 1);
+        assert_eq!(t.max_late_ns, 3_000_000_000);
+    }
+
+    #[test]
+    fn timer_keeps_an_absolute_schedule() {
+        let start = agv_shared::clock::MonotonicClock::now_ns();
+        let mut t = PeriodicTimer::new(1_000_000, start);
+        let mut previous = start;
+        for _ in 0..20 {
+            let nominal = t.wait();
+            // Deadlines are whole periods apart whatever the lateness.
+            assert_eq!((nominal - start) % 1_000_000, 0);
+            assert!(nominal > previous);
+            previous = nominal;
+        }
+        assert!(agv_shared::clock::MonotonicClock::now_ns() >= previous);
+    }
+}

@@ -1,0 +1,6 @@
+//! The processes `agv run <service>` starts, one file each.
+pub mod drive;
+pub mod plant;
+pub mod scan_pattern;
+pub mod sim_clock;
+pub mod wheels;

@@ -1,0 +1,161 @@
+//! `agv run plant`: the simulated motor driver and vehicle. It applies the
+//! wheel loop's voltages to two BLDC motor models and the differential
+//! drive, and publishes encoder speeds and the true pose. Like a real
+//! driver it applies 0 V when motor commands stop arriving.
+//!
+//! With `--clock sim` it also owns simulated time, in lock-step with the
+//! wheel loop: publish feedback and the tick for t_k, wait (bounded, in wall
+//! time) for the command stamped t_k, step the motors to t_k+1. Control is
+//! then exact at any time-scale; the scale only sets how fast the steps
+//! may follow each other. With `--clock wall` it runs at 1 kHz on its own.
+use crate::cli::{ClockKind, Common, PlantArgs};
+use crate::context::Context;
+use crate::exit::{self, Outcome};
+use crate::rt::PeriodicTimer;
+use agv_shared::clock::{Clock, MonotonicClock, SimClockSource, Stamp};
+use agv_shared::heartbeat::HeartbeatSender;
+use agv_shared::msg::{FusedPose, MotorCommand, MotorFeedback, ServiceState};
+use agv_shared::params::Params;
+use agv_shared::topics;
+use agv_shared::transport::{Input, Publisher, Subscriber};
+use agv_wheels::kinematics::{DiffDrive, Pose2, wrap_angle};
+use agv_wheels::model::MotorModel;
+use agv_wheels::plant::Plant;
+use core::time::Duration;
+use std::time::Instant;
+
+/// Plant step, s: the control period.
+const STEP: Duration = Duration::from_millis(1);
+
+/// Runs until SIGINT/SIGTERM.
+pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
+    let params = match &args.params {
+        Some(path) => Params::load(path).map_err(exit::config)?,
+        None => Params::default(),
+    };
+    let ctx = Context::open(common, "plant")?;
+    let mut feedback = Publisher::new(&ctx.node, &topics::MOTOR_FEEDBACK).map_err(exit::runtime)?;
+    let mut truth = Publisher::new(&ctx.node, &topics::POSE_TRUE).map_err(exit::runtime)?;
+    let commands = Subscriber::new(&ctx.node, &topics::MOTOR_COMMAND).map_err(exit::runtime)?;
+    let mut heartbeat = HeartbeatSender::new(&ctx.node, "plant").map_err(exit::runtime)?;
+    let (x, y, heading_deg) = args.start;
+    let mut plant = Plant::new(
+        MotorModel::from_params(&params.motor),
+        DiffDrive::from_params(&params.vehicle),
+        Pose2 {
+            x,
+            y,
+            heading: heading_deg.to_radians(),
+        },
+    );
+    let mut sim = match common.clock {
+        ClockKind::Sim => Some(
+            SimClockSource::new(&ctx.node, Stamp(0), STEP, args.time_scale)
+                .map_err(exit::runtime)?,
+        ),
+        ClockKind::Wall => None,
+    };
+    let step_s = STEP.as_secs_f64();
+    let wall_per_step = STEP.div_f64(if sim.is_some() { args.time_scale } else { 1.0 });
+    let mut timer = PeriodicTimer::new(wall_per_step.as_nanos() as u64, MonotonicClock::now_ns());
+    let mut latest: Option<MotorCommand> = None;
+    let mut steps = 0u64;
+    let mut missed_commands = 0u64;
+    tracing::info!(
+        lockstep = sim.is_some(),
+        time_scale = args.time_scale,
+        "plant running"
+    );
+    let started = Instant::now();
+
+    loop {
+        let now = match &sim {
+            Some(source) => source.now(),
+            None => ctx.clock.now(),
+        };
+        let wheels = plant.wheels();
+        let sample = MotorFeedback {
+            command_seq: latest.map_or(0, |c| c.header.seq),
+            left_radps: wheels.left as f32,
+            right_radps: wheels.right as f32,
+            ..MotorFeedback::default()
+        };
+        feedback.publish(sample, now).map_err(exit::runtime)?;
+        publish_truth(&mut truth, &plant, now).map_err(exit::runtime)?;
+        if let Some(source) = &mut sim {
+            source.publish().map_err(exit::runtime)?;
+        }
+        heartbeat
+            .beat(now, ServiceState::Running, steps, missed_commands)
+            .map_err(exit::runtime)?;
+
+        // Lock-step: wait for the command of this step, bounded.
+        let fresh = |c: &MotorCommand| c.header.stamp_ns >= now.ns();
+        if sim.is_some() {
+            let deadline = Instant::now() + args.lockstep_budget;
+            loop {
+                commands
+                    .drain(|c| latest = Some(*c))
+                    .map_err(exit::runtime)?;
+                if latest.as_ref().is_some_and(fresh) {
+                    break;
+                }
+                let left = deadline.saturating_duration_since(Instant::now());
+                if left.is_zero() {
+                    missed_commands += 1;
+                    break;
+                }
+                if let Some(listener) = commands.listener() {
+                    let _ = listener.timed_wait(|_| {}, left);
+                }
+            }
+        } else {
+            commands
+                .drain(|c| latest = Some(*c))
+                .map_err(exit::runtime)?;
+        }
+        let (left_v, right_v) = match latest {
+            Some(c) if c.enabled != 0 && c.valid_until_ns >= now.ns() => {
+                (f64::from(c.left_v), f64::from(c.right_v))
+            }
+            _ => (0.0, 0.0),
+        };
+        plant.step(left_v, right_v, step_s);
+        steps += 1;
+        if let Some(source) = &mut sim {
+            source.step();
+        }
+        timer.wait();
+        if steps % 100 == 0 && ctx.node.wait(Duration::ZERO).is_err() {
+            break;
+        }
+    }
+    tracing::info!(
+        steps,
+        missed_commands,
+        wall_s = started.elapsed().as_secs_f64(),
+        "plant stopped"
+    );
+    Ok(())
+}
+
+fn publish_truth(
+    truth: &mut Publisher<FusedPose>,
+    plant: &Plant,
+    now: Stamp,
+) -> Result<u64, agv_shared::transport::TransportError> {
+    let pose = plant.pose();
+    let (v, omega) = plant.twist();
+    truth.publish(
+        FusedPose {
+            x_m: pose.x,
+            y_m: pose.y,
+            heading_rad: wrap_angle(pose.heading),
+            v_mps: v,
+            omega_radps: omega,
+            status: agv_shared::msg::PoseStatus::Tracking.into(),
+            ..FusedPose::default()
+        },
+        now,
+    )
+}

@@ -1,0 +1,296 @@
+//! `agv run wheels`: the 1 kHz wheel loop, the one hard-real-time process.
+//!
+//! Set-up (may allocate, may block): ports, the servo design (refused if
+//! unstable), a warm-up publish so iceoryx2 connections exist, then the
+//! pre-faulted stack, mlockall, CPU affinity and SCHED_FIFO. The cycle
+//! (no allocation of its own, no lock another process can hold, no I/O but
+//! shared memory): wait for the deadline, poll the latest inputs, run the
+//! pure `WheelController::update`, publish the motor command; every tenth
+//! cycle the state and the fused pose. With `--clock sim` the deadline is
+//! the plant's next clock tick instead of the wall clock (lock-step).
+use crate::alloc_count::allocations;
+use crate::cli::{ClockKind, Common, WheelsArgs};
+use crate::context::Context;
+use crate::exit::{self, Outcome};
+use crate::rt::{self, PeriodicTimer, RtSetup};
+use agv_shared::clock::{Clock, MonotonicClock, Stamp};
+use agv_shared::heartbeat::HeartbeatSender;
+use agv_shared::msg::*;
+use agv_shared::params::Params;
+use agv_shared::topics;
+use agv_shared::transport::{Input, Publisher, Subscriber, TransportError};
+use agv_wheels::controller::{Inputs, LoopConfig, Output, WheelController};
+use agv_wheels::kinematics::wrap_angle;
+use core::time::Duration;
+
+/// Control period.
+const PERIOD_NS: u64 = 1_000_000;
+/// State and fused pose every this many cycles (100 Hz).
+const PUBLISH_EVERY: u64 = 10;
+/// A motor command is valid this long: the driver drops to 0 V after it.
+const MOTOR_COMMAND_VALIDITY_NS: u64 = 10_000_000;
+/// Stack touched before the loop starts.
+const STACK_PREFAULT: usize = 256 * 1024;
+
+struct Ports {
+    motor: Publisher<MotorCommand>,
+    state: Publisher<WheelState>,
+    pose: Publisher<FusedPose>,
+    heartbeat: HeartbeatSender,
+    commands: Subscriber<DriveCommand>,
+    feedback: Subscriber<MotorFeedback>,
+    scans: Subscriber<ScanFrame>,
+    nav: Subscriber<NavPose>,
+}
+
+/// The loop's latest inputs, kept across cycles (copied on arrival only).
+#[derive(Default)]
+struct Latest {
+    command: Option<DriveCommand>,
+    feedback: Option<MotorFeedback>,
+    scan: Option<ScanFrame>,
+    nav: Option<NavPose>,
+}
+
+/// Runs the loop until SIGINT/SIGTERM.
+pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
+    let params = match &args.params {
+        Some(path) => Params::load(path).map_err(exit::config)?,
+        None => Params::default(),
+    };
+    let config = LoopConfig {
+        protective_field: !args.no_protective_field,
+        ..LoopConfig::default()
+    };
+    let mut controller = WheelController::new(&params, config).map_err(exit::config)?;
+    let ctx = Context::open(common, "wheels")?;
+    let mut ports = open_ports(&ctx).map_err(exit::runtime)?;
+    if let Some((x, y, heading_deg)) = args.start {
+        controller.set_pose(ctx.clock.now().ns(), x, y, heading_deg.to_radians());
+    }
+    // Warm-up: a halt on every output so connections are made now, not in
+    // the first cycle.
+    publish_halt(&mut ports, ctx.clock.now()).map_err(exit::runtime)?;
+
+    let mut setup = RtSetup::default();
+    rt::prefault_stack(STACK_PREFAULT);
+    if !args.no_mlock {
+        rt::lock_memory(&mut setup);
+    }
+    if let Some(cpu) = args.cpu {
+        rt::pin_cpu(cpu, &mut setup);
+    }
+    if let Some(priority) = args.rt_priority {
+        rt::set_fifo(priority, &mut setup);
+    }
+    for warning in &setup.warnings {
+        tracing::warn!("real-time set-up: {warning}");
+    }
+    tracing::info!(
+        domain = ctx.domain.name(),
+        lockstep = common.clock == ClockKind::Sim,
+        rt_priority = ?args.rt_priority,
+        cpu = ?args.cpu,
+        "wheel loop running"
+    );
+
+    let mut timer = PeriodicTimer::new(PERIOD_NS, MonotonicClock::now_ns());
+    let mut latest = Latest::default();
+    let mut cycles = 0u64;
+    let mut cycle_allocations = 0u64;
+    let mut errors = 0u64;
+    let clock_ticks = match &ctx.clock {
+        agv_shared::clock::RunClock::Sim(sim) => Some(sim.subscriber()),
+        agv_shared::clock::RunClock::Wall(_) => None,
+    };
+    loop {
+        // The deadline: the wall clock's next period, or the plant's tick.
+        match clock_ticks.and_then(|t| t.listener()) {
+            Some(listener) => {
+                let _ = listener.timed_wait(|_| {}, Duration::from_millis(100));
+            }
+            None => {
+                timer.wait();
+            }
+        }
+        let before = allocations();
+        let now = ctx.clock.now();
+        let out = cycle(&mut ports, &mut latest, &mut controller, now);
+        let out = match out {
+            Ok(out) => out,
+            Err(e) => {
+                errors += 1;
+                if errors.is_power_of_two() {
+                    tracing::warn!(errors, "cycle failed: {e}");
+                }
+                Output::default()
+            }
+        };
+        cycles += 1;
+        if cycles % PUBLISH_EVERY == 0 {
+            let published = publish_state(
+                &mut ports,
+                &controller,
+                &timer,
+                &out,
+                now,
+                cycles,
+                cycle_allocations,
+            );
+            if published.is_err() {
+                errors += 1;
+            }
+            let state = if out.stop_reason.is_some() {
+                ServiceState::Degraded
+            } else {
+                ServiceState::Running
+            };
+            if ports.heartbeat.beat(now, state, cycles, errors).is_err() {
+                errors += 1;
+            }
+        }
+        cycle_allocations += allocations() - before;
+        // Termination requests are checked outside the timed part.
+        if cycles % 100 == 0 && ctx.node.wait(Duration::ZERO).is_err() {
+            break;
+        }
+    }
+    // Orderly: leave the motors at 0 V and say why.
+    for _ in 0..3 {
+        let _ = publish_halt(&mut ports, ctx.clock.now());
+    }
+    tracing::info!(
+        cycles,
+        overruns = timer.overruns,
+        max_late_us = timer.max_late_ns / 1000,
+        cycle_allocations,
+        "wheel loop stopped"
+    );
+    Ok(())
+}
+
+fn open_ports(ctx: &Context) -> Result<Ports, TransportError> {
+    let node = &ctx.node;
+    Ok(Ports {
+        motor: Publisher::new(node, &topics::MOTOR_COMMAND)?,
+        state: Publisher::new(node, &topics::WHEELS_STATE)?,
+        pose: Publisher::new(node, &topics::POSE_FUSED)?,
+        heartbeat: HeartbeatSender::new(node, "wheels")?,
+        commands: Subscriber::new(node, &topics::DRIVE_COMMAND)?,
+        feedback: Subscriber::new(node, &topics::MOTOR_FEEDBACK)?,
+        scans: Subscriber::new(node, &topics::SCAN_FRONT)?,
+        nav: Subscriber::new(node, &topics::POSE_NAV)?,
+    })
+}
+
+/// One cycle: poll, decide, command.
+fn cycle(
+    ports: &mut Ports,
+    latest: &mut Latest,
+    controller: &mut WheelController,
+    now: Stamp,
+) -> Result<Output, TransportError> {
+    ports.commands.drain(|c| latest.command = Some(*c))?;
+    ports.feedback.drain(|f| latest.feedback = Some(*f))?;
+    ports.scans.drain(|s| latest.scan = Some(*s))?;
+    let mut new_nav = false;
+    ports.nav.drain(|n| {
+        latest.nav = Some(*n);
+        new_nav = true;
+    })?;
+    let out = controller.update(
+        now.ns(),
+        &Inputs {
+            command: latest.command.as_ref(),
+            feedback: latest.feedback.as_ref(),
+            scan: latest.scan.as_ref(),
+            nav: if new_nav { latest.nav.as_ref() } else { None },
+        },
+    );
+    ports.motor.publish(
+        MotorCommand {
+            valid_until_ns: now.ns() + MOTOR_COMMAND_VALIDITY_NS,
+            left_v: out.voltages.left as f32,
+            right_v: out.voltages.right as f32,
+            enabled: u8::from(out.enabled),
+            ..MotorCommand::default()
+        },
+        now,
+    )?;
+    Ok(out)
+}
+
+fn publish_state(
+    ports: &mut Ports,
+    controller: &WheelController,
+    timer: &PeriodicTimer,
+    out: &Output,
+    now: Stamp,
+    cycles: u64,
+    cycle_allocations: u64,
+) -> Result<(), TransportError> {
+    ports.state.publish(
+        WheelState {
+            cycles,
+            overruns: timer.overruns,
+            jitter_histogram: timer.histogram,
+            jitter_max_ns: timer.max_late_ns,
+            cycle_allocations,
+            wheel_radps: [out.wheels.left as f32, out.wheels.right as f32],
+            wheel_ref_radps: [out.wheel_refs.left as f32, out.wheel_refs.right as f32],
+            voltage_v: [out.voltages.left as f32, out.voltages.right as f32],
+            v_mps: out.v as f32,
+            omega_radps: out.omega as f32,
+            stop_reason: out.stop_reason.unwrap_or(StopReason::None).into(),
+            motors_enabled: u8::from(out.enabled),
+            ..WheelState::default()
+        },
+        now,
+    )?;
+    let fusion = controller.fusion();
+    let (state, cov) = fusion.estimate();
+    let mut covariance = [0.0; 9];
+    covariance.copy_from_slice(cov.transpose().as_slice());
+    let status = if !fusion.is_initialised() {
+        PoseStatus::Uninitialised
+    } else if now.ns().saturating_sub(fusion.last_fix_ns()) < 1_000_000_000 {
+        PoseStatus::Tracking
+    } else {
+        PoseStatus::DeadReckoning
+    };
+    ports.pose.publish(
+        FusedPose {
+            x_m: state[0],
+            y_m: state[1],
+            heading_rad: wrap_angle(state[2]),
+            v_mps: out.v,
+            omega_radps: out.omega,
+            covariance,
+            last_nav_stamp_ns: fusion.last_fix_ns(),
+            nav_rejected: fusion.rejected(),
+            status: status.into(),
+            ..FusedPose::default()
+        },
+        now,
+    )?;
+    Ok(())
+}
+
+fn publish_halt(ports: &mut Ports, now: Stamp) -> Result<(), TransportError> {
+    ports.motor.publish(
+        MotorCommand {
+            valid_until_ns: now.ns() + MOTOR_COMMAND_VALIDITY_NS,
+            enabled: 0,
+            ..MotorCommand::default()
+        },
+        now,
+    )?;
+    ports.state.publish(
+        WheelState {
+            stop_reason: StopReason::Shutdown.into(),
+            ..WheelState::default()
+        },
+        now,
+    )?;
+    Ok(())
+}

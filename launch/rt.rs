@@ -153,9 +153,11 @@ mod tests {
         let mut t = PeriodicTimer::new(1_000_000, 0);
         t.record(5_000);
         t.record(15_000);
+        t.record(15_000);
         t.record(3_000_000_000);
         assert_eq!(t.histogram[0], 1);
-        assert_eq!(t.histogram[1], 1);
+        assert_eq!(t.histogram[1], 0);
+        assert_eq!(t.histogram[2], 2);
         assert_eq!(t.histogram[JITTER_BUCKETS - 1], 1);
         assert_eq!(t.max_late_ns, 3_000_000_000);
     }

@@ -10,3 +10,5 @@ mod util;
 mod ipc;
 /// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.
 mod tools;
+/// The wheel loop as a process with the plant: safe stops.
+mod wheels;

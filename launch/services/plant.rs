@@ -126,7 +126,7 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
             source.step();
         }
         timer.wait();
-        if steps % 100 == 0 && ctx.node.wait(Duration::ZERO).is_err() {
+        if steps.is_multiple_of(100) && ctx.node.wait(Duration::ZERO).is_err() {
             break;
         }
     }

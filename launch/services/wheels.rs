@@ -29,6 +29,8 @@ const PERIOD_NS: u64 = 1_000_000;
 const PUBLISH_EVERY: u64 = 10;
 /// A motor command is valid this long: the driver drops to 0 V after it.
 const MOTOR_COMMAND_VALIDITY_NS: u64 = 10_000_000;
+/// With `--clock sim`: no tick for this long (wall) means the plant died.
+const SIM_CLOCK_TIMEOUT: Duration = Duration::from_millis(100);
 /// Stack touched before the loop starts.
 const STACK_PREFAULT: usize = 256 * 1024;
 
@@ -99,23 +101,30 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     let mut cycles = 0u64;
     let mut cycle_allocations = 0u64;
     let mut errors = 0u64;
+    let mut cycle_time_max_ns = 0u64;
     let clock_ticks = match &ctx.clock {
         agv_shared::clock::RunClock::Sim(sim) => Some(sim.subscriber()),
         agv_shared::clock::RunClock::Wall(_) => None,
     };
+    let mut last_tick = None;
     loop {
         // The deadline: the wall clock's next period, or the plant's tick.
         match clock_ticks.and_then(|t| t.listener()) {
             Some(listener) => {
-                let _ = listener.timed_wait(|_| {}, Duration::from_millis(100));
+                let _ = listener.timed_wait(|_| {}, SIM_CLOCK_TIMEOUT);
             }
             None => {
                 timer.wait();
             }
         }
         let before = allocations();
+        let woke_ns = MonotonicClock::now_ns();
         let now = ctx.clock.now();
-        let out = cycle(&mut ports, &mut latest, &mut controller, now);
+        // Simulated time that stopped means its owner, the plant, is gone:
+        // its last feedback looks fresh in the frozen clock but is not.
+        let clock_stalled = clock_ticks.is_some() && last_tick == Some(now);
+        last_tick = Some(now);
+        let out = cycle(&mut ports, &mut latest, &mut controller, now, clock_stalled);
         let out = match out {
             Ok(out) => out,
             Err(e) => {
@@ -127,15 +136,14 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
             }
         };
         cycles += 1;
-        if cycles % PUBLISH_EVERY == 0 {
+        if cycles.is_multiple_of(PUBLISH_EVERY) {
             let published = publish_state(
                 &mut ports,
                 &controller,
                 &timer,
                 &out,
                 now,
-                cycles,
-                cycle_allocations,
+                [cycles, cycle_allocations, cycle_time_max_ns],
             );
             if published.is_err() {
                 errors += 1;
@@ -150,8 +158,9 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
             }
         }
         cycle_allocations += allocations() - before;
+        cycle_time_max_ns = cycle_time_max_ns.max(MonotonicClock::now_ns() - woke_ns);
         // Termination requests are checked outside the timed part.
-        if cycles % 100 == 0 && ctx.node.wait(Duration::ZERO).is_err() {
+        if cycles.is_multiple_of(100) && ctx.node.wait(Duration::ZERO).is_err() {
             break;
         }
     }
@@ -189,6 +198,7 @@ fn cycle(
     latest: &mut Latest,
     controller: &mut WheelController,
     now: Stamp,
+    clock_stalled: bool,
 ) -> Result<Output, TransportError> {
     ports.commands.drain(|c| latest.command = Some(*c))?;
     ports.feedback.drain(|f| latest.feedback = Some(*f))?;
@@ -202,7 +212,7 @@ fn cycle(
         now.ns(),
         &Inputs {
             command: latest.command.as_ref(),
-            feedback: latest.feedback.as_ref(),
+            feedback: latest.feedback.as_ref().filter(|_| !clock_stalled),
             scan: latest.scan.as_ref(),
             nav: if new_nav { latest.nav.as_ref() } else { None },
         },
@@ -226,8 +236,7 @@ fn publish_state(
     timer: &PeriodicTimer,
     out: &Output,
     now: Stamp,
-    cycles: u64,
-    cycle_allocations: u64,
+    [cycles, cycle_allocations, cycle_time_max_ns]: [u64; 3],
 ) -> Result<(), TransportError> {
     ports.state.publish(
         WheelState {
@@ -236,6 +245,7 @@ fn publish_state(
             jitter_histogram: timer.histogram,
             jitter_max_ns: timer.max_late_ns,
             cycle_allocations,
+            cycle_time_max_ns,
             wheel_radps: [out.wheels.left as f32, out.wheels.right as f32],
             wheel_ref_radps: [out.wheel_refs.left as f32, out.wheel_refs.right as f32],
             voltage_v: [out.voltages.left as f32, out.voltages.right as f32],

@@ -132,7 +132,7 @@ mod tests {
         assert_layout::<DriveCommand>(48, 8);
         assert_layout::<MotorCommand>(40, 8);
         assert_layout::<MotorFeedback>(40, 8);
-        assert_layout::<WheelState>(184, 8);
+        assert_layout::<WheelState>(192, 8);
         assert_layout::<Goal>(48, 8);
         assert_layout::<Heartbeat>(80, 8);
         assert_layout::<ClockTick>(40, 8);

@@ -10,17 +10,17 @@ pub const JITTER_BUCKETS: usize = 12;
 /// Upper bound of each jitter bucket, ns (lateness of the wake-up against the
 /// absolute deadline); the last bucket is everything above the one before.
 pub const JITTER_BUCKET_BOUNDS_NS: [u64; JITTER_BUCKETS] = [
+    5_000,
     10_000,
     20_000,
+    30_000,
     50_000,
+    75_000,
     100_000,
     200_000,
     500_000,
     1_000_000,
-    2_000_000,
     5_000_000,
-    10_000_000,
-    100_000_000,
     u64::MAX,
 ];
 
@@ -64,6 +64,9 @@ pub struct WheelState {
     pub jitter_histogram: [u64; JITTER_BUCKETS],
     /// Largest wake-up lateness seen, ns.
     pub jitter_max_ns: u64,
+    /// Longest time a cycle took from wake-up to its last publish, ns (a
+    /// long one means the cycle blocked, not that the wake-up was late).
+    pub cycle_time_max_ns: u64,
     /// Heap allocations made inside control cycles since start (the loop's
     /// own code makes none; what remains is iceoryx2's, see the README).
     pub cycle_allocations: u64,
@@ -87,7 +90,7 @@ pub struct WheelState {
     /// Explicit padding.
     pub _reserved: [u8; 6],
 }
-sample!(WheelState, "agv::WheelState.v1", size = 184, align = 8);
+sample!(WheelState, "agv::WheelState.v1", size = 192, align = 8);
 
 impl WheelState {
     /// The stop reason; an unknown byte is reported as such by the caller.

@@ -1,0 +1,122 @@
+//! One wheel-loop control cycle (`WheelController::update`): pose fusion
+//! prediction, safety checks, rate limits, two servo steps. With the same
+//! scan as last cycle (999 of 1000 cycles at 25 Hz scans) and with a new
+//! 541-beam scan to check against the protective field; and the servo step
+//! alone.
+//!
+//! Run: `cargo bench --bench wheels_step`
+#![allow(clippy::expect_used)]
+
+use agv_shared::msg::{BeamStatus, DriveCommand, DriveMode, Header, MotorFeedback, ScanFrame};
+use agv_shared::params::Params;
+use agv_wheels::controller::{Inputs, LoopConfig, WheelController};
+use agv_wheels::model::MotorModel;
+use agv_wheels::servo::{ServoReference, ServoWeights, WheelServo, design};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn scan(stamp_ns: u64, seq: u64) -> ScanFrame {
+    let mut s = ScanFrame {
+        header: Header { seq, stamp_ns },
+        start_angle_rad: -135f32.to_radians(),
+        angle_step_rad: 0.5f32.to_radians(),
+        count: 541,
+        mount_x_m: 0.45,
+        ..ScanFrame::default()
+    };
+    for i in 0..541 {
+        s.ranges_m[i] = 3.0 + (i % 7) as f32;
+        s.beam_status[i] = BeamStatus::Valid.into();
+    }
+    s
+}
+
+fn cycle(c: &mut Criterion) {
+    let params = Params::default();
+    // The fixed scan keeps its stamp: never let it count as stale here.
+    let config = LoopConfig {
+        scan_timeout_ns: u64::MAX,
+        ..LoopConfig::default()
+    };
+    let mut sut = WheelController::new(&params, config).expect("design");
+    sut.set_pose(0, 0.0, 0.0, 0.0);
+    let command = DriveCommand {
+        valid_until_ns: u64::MAX,
+        speed_mps: 0.25,
+        mode: DriveMode::Drive.into(),
+        ..DriveCommand::default()
+    };
+    let mut now = 1_000_000u64;
+    let mut group = c.benchmark_group("wheels/cycle");
+    let fixed_scan = scan(now, 0);
+    group.bench_function("same_scan", |b| {
+        b.iter(|| {
+            now += 1_000_000;
+            let feedback = MotorFeedback {
+                header: Header {
+                    seq: 0,
+                    stamp_ns: now,
+                },
+                left_radps: 3.3,
+                right_radps: 3.3,
+                ..MotorFeedback::default()
+            };
+            let inputs = Inputs {
+                command: Some(&command),
+                feedback: Some(&feedback),
+                scan: Some(&fixed_scan),
+                nav: None,
+            };
+            black_box(sut.update(now, black_box(&inputs)))
+        })
+    });
+    let mut seq = 1;
+    group.bench_function("new_scan_541_beams", |b| {
+        b.iter(|| {
+            now += 1_000_000;
+            seq += 1;
+            let feedback = MotorFeedback {
+                header: Header {
+                    seq: 0,
+                    stamp_ns: now,
+                },
+                left_radps: 3.3,
+                right_radps: 3.3,
+                ..MotorFeedback::default()
+            };
+            let mut s = fixed_scan;
+            s.header = Header { seq, stamp_ns: now };
+            let inputs = Inputs {
+                command: Some(&command),
+                feedback: Some(&feedback),
+                scan: Some(&s),
+                nav: None,
+            };
+            black_box(sut.update(now, black_box(&inputs)))
+        })
+    });
+    group.finish();
+
+    let motor = MotorModel::from_params(&params.motor);
+    let mut servo = WheelServo::new(
+        design(&motor, 1e-3, &ServoWeights::default()).expect("design"),
+        motor,
+    );
+    c.bench_function("wheels/servo_step", |b| {
+        b.iter(|| {
+            black_box(servo.step(
+                black_box(3.3),
+                ServoReference {
+                    speed: 3.333,
+                    accel: 0.0,
+                },
+            ))
+        })
+    });
+    c.bench_function("wheels/servo_design_1khz", |b| {
+        b.iter(|| black_box(design(&motor, 1e-3, &ServoWeights::default())))
+    });
+}
+
+criterion_group!(benches, cycle);
+criterion_main!(benches);

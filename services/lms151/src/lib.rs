@@ -8,6 +8,9 @@
 //! TCP connections build on these.
 #![warn(missing_docs)]
 
+pub mod command;
+pub mod convert;
+pub mod emulator;
 pub mod error;
 pub mod framing;
 pub mod scandata;

@@ -108,6 +108,43 @@ pub enum RunService {
     /// The simulated motor driver and vehicle (two BLDC motors, the
     /// differential drive); with `--clock sim` it owns simulated time.
     Plant(PlantArgs),
+    /// The LMS-151 driver: SOPAS CoLa-A over TCP to the device (or its
+    /// emulator), scans published on scan/front.
+    Lms151(Lms151Args),
+    /// An LMS-151 on loopback TCP, speaking CoLa-A as the device does, with
+    /// a synthetic scene until the simulated world feeds it.
+    Lms151Emulator(Lms151EmulatorArgs),
+}
+
+/// `agv run lms151`.
+#[derive(Debug, Clone, Args)]
+pub struct Lms151Args {
+    /// The device, HOST:PORT (the LMS-151's host port is 2111).
+    #[arg(long, default_value = "192.168.0.1:2111")]
+    pub device: String,
+    /// Scan frequency: 25 (0.25 deg, 1081 beams) or 50 (0.5 deg, 541 beams).
+    #[arg(long, default_value_t = 25, value_parser = scan_frequency)]
+    pub frequency_hz: u32,
+    /// Scanner mount on the vehicle: X,Y,YAW_DEG from the axle midpoint.
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true, default_value = "0.45,0,0")]
+    pub mount: (f64, f64, f64),
+    /// Returns beyond this are marked beyond-range, m.
+    #[arg(long, default_value_t = 20.0, value_parser = positive_f64)]
+    pub range_max: f64,
+}
+
+/// `agv run lms151-emulator`.
+#[derive(Debug, Clone, Args)]
+pub struct Lms151EmulatorArgs {
+    /// Address to listen on (loopback unless you mean otherwise).
+    #[arg(long, default_value = "127.0.0.1:2111")]
+    pub listen: String,
+    /// Every beam sees a return at this range, m.
+    #[arg(long, default_value_t = 10.0, value_parser = positive_f64)]
+    pub uniform_range: f64,
+    /// Fault injection: junk bytes and a cut-short frame before every n-th scan.
+    #[arg(long)]
+    pub garbage_every: Option<u64>,
 }
 
 /// `agv run sim-clock`.
@@ -214,6 +251,14 @@ pub enum DriveModeArg {
     Stop,
     /// Emergency stop.
     Emergency,
+}
+
+fn scan_frequency(text: &str) -> Result<u32, String> {
+    match text {
+        "25" => Ok(25),
+        "50" => Ok(50),
+        _ => Err(format!("{text:?}: the LMS-151 scans at 25 or 50 Hz")),
+    }
 }
 
 fn parse_pose(text: &str) -> Result<(f64, f64, f64), String> {

@@ -1,7 +1,7 @@
 //! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
-use agv::services::{drive, plant, scan_pattern, sim_clock, wheels};
+use agv::services::{drive, lms151, lms151_emulator, plant, scan_pattern, sim_clock, wheels};
 use agv::{profile, tools};
 use clap::Parser;
 use std::process::ExitCode;
@@ -19,6 +19,8 @@ fn main() -> ExitCode {
             RunService::SimClock(args) => sim_clock::run(&cli.common, &args),
             RunService::Wheels(args) => wheels::run(&cli.common, &args),
             RunService::Plant(args) => plant::run(&cli.common, &args),
+            RunService::Lms151(args) => lms151::run(&cli.common, &args),
+            RunService::Lms151Emulator(args) => lms151_emulator::run(&args),
         },
         Command::Topics(args) => tools::topics::run(&cli.common, &args),
         Command::Echo(args) => tools::echo::run(&cli.common, &args),

@@ -1,5 +1,7 @@
 //! The processes `agv run <service>` starts, one file each.
 pub mod drive;
+pub mod lms151;
+pub mod lms151_emulator;
 pub mod plant;
 pub mod scan_pattern;
 pub mod sim_clock;

@@ -8,6 +8,8 @@ mod util;
 /// Scan samples between processes: every field intact, publisher crash and
 /// takeover, no leftovers.
 mod ipc;
+/// The LMS-151 driver against its emulator over real TCP.
+mod lms151;
 /// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.
 mod tools;
 /// The wheel loop as a process with the plant: safe stops.

@@ -13,9 +13,9 @@ pub fn run(args: &Lms151EmulatorArgs) -> Outcome {
         .with_context(|| format!("listening on {}", args.listen))
         .map_err(exit::config)?;
     let stop = Arc::new(AtomicBool::new(false));
+    // No iceoryx2 node here (the emulator is a device, not a service), so
+    // SIGINT/SIGTERM are caught with a flag of its own.
     for signal in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: registering a flag-setting handler; the flag is leaked
-        // for the life of the process via the Arc clone.
         signal_flag(signal, Arc::clone(&stop));
     }
     let range_mm = (args.uniform_range * 1000.0).round().clamp(16.0, 65_535.0) as u16;

@@ -316,7 +316,7 @@ fn session(
             streamed += 1;
             if faults
                 .garbage_every
-                .is_some_and(|n| n > 0 && streamed % n == 0)
+                .is_some_and(|n| n > 0 && streamed.is_multiple_of(n))
             {
                 stream.write_all(b"\x00\xffgarbage\x02sSN LMDscandata 1 1 trunc")?;
             }

@@ -1,0 +1,91 @@
+use crate::util::*;
+use agv_shared::msg::{BeamStatus, Heartbeat, ScanFrame};
+use std::time::Instant;
+
+/// A loopback port nobody is using right now (each test its own).
+fn free_port() -> u16 {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+    listener.local_addr().expect("addr").port()
+}
+
+/// Reads scans from `echo` until one has every beam at `range_m`.
+fn wait_for_range(echo: &Spawned, range_m: f32) -> ScanFrame {
+    let deadline = Instant::now() + WATCHDOG;
+    loop {
+        let scan: ScanFrame = serde_json::from_str(&echo.next_line()).expect("scan");
+        if scan.ranges_m[..scan.len()]
+            .iter()
+            .all(|r| (r - range_m).abs() < 1e-4)
+        {
+            return scan;
+        }
+        assert!(Instant::now() < deadline, "never saw scans at {range_m} m");
+    }
+}
+
+/// The driver starts before the device exists (it retries), logs in,
+/// configures 25 Hz at 0.25 deg and streams; garbage and cut-short frames
+/// on the wire are counted and survived; when the device dies and a new one
+/// comes up on the same port, the driver reconnects and scans resume.
+#[test]
+fn driver_survives_a_missing_device_garbage_and_a_device_restart() {
+    let mut sut = TestDomain::new("lms151-restart");
+    let device = format!("127.0.0.1:{}", free_port());
+    sut.spawn(&["run", "lms151", "--device", &device]);
+    let echo = sut.spawn(&["echo", "scan/front", "--json"]);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let first = sut.spawn(&[
+        "run",
+        "lms151-emulator",
+        "--listen",
+        &device,
+        "--uniform-range",
+        "4.5",
+        "--garbage-every",
+        "3",
+    ]);
+
+    let scan = wait_for_range(&echo, 4.5);
+    assert_eq!(scan.count, 1081);
+    assert_eq!(scan.scan_frequency_hz, 25.0);
+    assert!((scan.start_angle_rad - (-135f32).to_radians()).abs() < 1e-6);
+    assert!((scan.angle_step_rad - 0.25f32.to_radians()).abs() < 1e-7);
+    assert!(
+        scan.beam_status[..1081]
+            .iter()
+            .all(|&s| s == u8::from(BeamStatus::Valid))
+    );
+    // A few more scans through the garbage, in sequence.
+    let mut last = scan.header.seq;
+    for _ in 0..10 {
+        let next: ScanFrame = serde_json::from_str(&echo.next_line()).expect("scan");
+        assert_eq!(next.header.seq, last + 1, "a scan was lost to the garbage");
+        last = next.header.seq;
+    }
+    let beat = sut.run(&[
+        "echo",
+        "heartbeat",
+        "--json",
+        "--count",
+        "1",
+        "--timeout",
+        "20s",
+    ]);
+    let beat: Heartbeat = serde_json::from_str(beat.stdout.trim()).expect("heartbeat");
+    assert_eq!(beat.service_name(), "lms151");
+    assert!(
+        beat.errors > 0,
+        "garbage and the initial connection failures are counted"
+    );
+
+    sut.signal_and_reap(first.pid, libc::SIGKILL);
+    sut.spawn(&[
+        "run",
+        "lms151-emulator",
+        "--listen",
+        &device,
+        "--uniform-range",
+        "6",
+    ]);
+    wait_for_range(&echo, 6.0);
+}

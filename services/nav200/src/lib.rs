@@ -1,0 +1,10 @@
+//! agv-nav200: the SICK NAV-200's binary telegrams (RS-232, 19200 8E1),
+//! pure: frames with their BCC, a resynchronising framer, and the requests
+//! and replies the driver and the emulator exchange. No serial port here.
+#![warn(missing_docs)]
+
+pub mod frame;
+pub mod message;
+
+pub use frame::{Frame, FrameError, Framer, FramerStats};
+pub use message::{Position, Reply, Request};

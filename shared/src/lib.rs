@@ -17,6 +17,7 @@ pub mod clock;
 pub mod domain;
 pub mod heartbeat;
 pub mod msg;
+pub mod noise;
 pub mod params;
 pub mod prelude;
 mod serde_array;

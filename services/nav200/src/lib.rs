@@ -3,7 +3,9 @@
 //! and replies the driver and the emulator exchange. No serial port here.
 #![warn(missing_docs)]
 
+pub mod device;
 pub mod frame;
+pub mod locate;
 pub mod message;
 
 pub use frame::{Frame, FrameError, Framer, FramerStats};

@@ -114,6 +114,57 @@ pub enum RunService {
     /// An LMS-151 on loopback TCP, speaking CoLa-A as the device does, with
     /// a synthetic scene until the simulated world feeds it.
     Lms151Emulator(Lms151EmulatorArgs),
+    /// The NAV-200 driver: binary telegrams over RS-232 (a pty in sim),
+    /// fixes published on pose/nav.
+    Nav200(Nav200Args),
+    /// A NAV-200 on a pseudo-terminal, locating itself from reflector
+    /// bearings around the simulated plant's true pose.
+    Nav200Emulator(Nav200EmulatorArgs),
+}
+
+/// `agv run nav200`.
+#[derive(Debug, Clone, Args)]
+pub struct Nav200Args {
+    /// The serial port (a pty path or a link to one in simulation).
+    #[arg(long, default_value = "/dev/ttyUSB0")]
+    pub port: std::path::PathBuf,
+}
+
+/// `agv run nav200-emulator`.
+#[derive(Debug, Clone, Args)]
+pub struct Nav200EmulatorArgs {
+    /// Make this path a symbolic link to the pty's slave side.
+    #[arg(long)]
+    pub link: std::path::PathBuf,
+    /// Reflector positions, X,Y;X,Y;... (m); default: 12 on a 15 m ring.
+    #[arg(long, value_parser = parse_points, allow_hyphen_values = true)]
+    pub reflectors: Option<Vec<(f64, f64)>>,
+    /// 1-sigma bearing noise, degrees.
+    #[arg(long, default_value_t = 0.1)]
+    pub bearing_noise_deg: f64,
+    /// Noise seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Fault injection: junk bytes before every n-th reply.
+    #[arg(long)]
+    pub garbage_every: Option<u64>,
+}
+
+fn parse_points(text: &str) -> Result<Vec<(f64, f64)>, String> {
+    text.split(';')
+        .filter(|p| !p.trim().is_empty())
+        .map(|p| {
+            let xy: Vec<f64> = p
+                .split(',')
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| format!("{p:?} is not X,Y"))?;
+            match xy[..] {
+                [x, y] if x.is_finite() && y.is_finite() => Ok((x, y)),
+                _ => Err(format!("{p:?} is not X,Y")),
+            }
+        })
+        .collect()
 }
 
 /// `agv run lms151`.

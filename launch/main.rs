@@ -1,7 +1,9 @@
 //! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
-use agv::services::{drive, lms151, lms151_emulator, plant, scan_pattern, sim_clock, wheels};
+use agv::services::{
+    drive, lms151, lms151_emulator, nav200, nav200_emulator, plant, scan_pattern, sim_clock, wheels,
+};
 use agv::{profile, tools};
 use clap::Parser;
 use std::process::ExitCode;
@@ -21,6 +23,8 @@ fn main() -> ExitCode {
             RunService::Plant(args) => plant::run(&cli.common, &args),
             RunService::Lms151(args) => lms151::run(&cli.common, &args),
             RunService::Lms151Emulator(args) => lms151_emulator::run(&args),
+            RunService::Nav200(args) => nav200::run(&cli.common, &args),
+            RunService::Nav200Emulator(args) => nav200_emulator::run(&cli.common, &args),
         },
         Command::Topics(args) => tools::topics::run(&cli.common, &args),
         Command::Echo(args) => tools::echo::run(&cli.common, &args),

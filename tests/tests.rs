@@ -10,6 +10,8 @@ mod util;
 mod ipc;
 /// The LMS-151 driver against its emulator over real TCP.
 mod lms151;
+/// The NAV-200 driver against its emulator over a pseudo-terminal.
+mod nav200;
 /// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.
 mod tools;
 /// The wheel loop as a process with the plant: safe stops.

@@ -2,6 +2,8 @@
 pub mod drive;
 pub mod lms151;
 pub mod lms151_emulator;
+pub mod nav200;
+pub mod nav200_emulator;
 pub mod plant;
 pub mod scan_pattern;
 pub mod sim_clock;

@@ -47,7 +47,14 @@ impl Device {
             reflectors: reflectors
                 .iter()
                 .enumerate()
-                .map(|(i, &(x, y))| (0, i as u8, (x * 1000.0).round() as i32, (y * 1000.0).round() as i32))
+                .map(|(i, &(x, y))| {
+                    (
+                        0,
+                        i as u8,
+                        (x * 1000.0).round() as i32,
+                        (y * 1000.0).round() as i32,
+                    )
+                })
                 .collect(),
             last_fix: None,
             noise: Noise::new(seed),
@@ -76,7 +83,11 @@ impl Device {
     /// (x m, y m, heading rad).
     pub fn respond(&mut self, request: &Frame, truth: (f64, f64, f64)) -> Frame {
         let reply = match Request::parse(request) {
-            None => Self::error(request.function, error::GROUP_IO, error::SPEC_UNKNOWN_COMMAND),
+            None => Self::error(
+                request.function,
+                error::GROUP_IO,
+                error::SPEC_UNKNOWN_COMMAND,
+            ),
             Some(r) => self.handle(r, truth),
         };
         let mut frame = reply.frame();
@@ -90,14 +101,20 @@ impl Device {
         match request {
             Request::Standby => {
                 self.mode = Mode::Standby;
-                Reply::Ack { mode: b'S', function: b'A' }
+                Reply::Ack {
+                    mode: b'S',
+                    function: b'A',
+                }
             }
             Request::Positioning | Request::PositioningMean(_) => {
                 if self.layer_reflectors().is_empty() {
                     return Self::error(b'A', error::GROUP_POSITIONING, error::SPEC_NO_REFLECTORS);
                 }
                 self.mode = Mode::Positioning;
-                Reply::Ack { mode: b'P', function: b'A' }
+                Reply::Ack {
+                    mode: b'P',
+                    function: b'A',
+                }
             }
             Request::GetPosition | Request::GetPositionWithSpeed { .. } => {
                 if self.mode != Mode::Positioning {
@@ -106,7 +123,9 @@ impl Device {
                 let sigma = self.bearing_sigma_rad;
                 let visible = self.layer_reflectors();
                 let noise = &mut self.noise;
-                let obs = measure(&visible, truth.0, truth.1, truth.2, || noise.gaussian(sigma));
+                let obs = measure(&visible, truth.0, truth.1, truth.2, || {
+                    noise.gaussian(sigma)
+                });
                 match solve(&obs, self.last_fix) {
                     Some(fix) => {
                         self.last_fix = Some([fix.x, fix.y, fix.heading]);
@@ -137,7 +156,10 @@ impl Device {
             }
             Request::Upload => {
                 self.mode = Mode::Upload { next: 0 };
-                Reply::Ack { mode: b'U', function: b'A' }
+                Reply::Ack {
+                    mode: b'U',
+                    function: b'A',
+                }
             }
             Request::UploadNext(layer) => {
                 let Mode::Upload { next } = self.mode else {
@@ -146,15 +168,33 @@ impl Device {
                 let in_layer: Vec<_> = self.reflectors.iter().filter(|r| r.0 == layer).collect();
                 self.mode = Mode::Upload { next: next + 1 };
                 match in_layer.get(next) {
-                    Some(&&(layer, number, x_mm, y_mm)) => Reply::Reflector { layer, number, x_mm, y_mm },
-                    None => Reply::Reflector { layer, number: 0xFF, x_mm: 0, y_mm: 0 },
+                    Some(&&(layer, number, x_mm, y_mm)) => Reply::Reflector {
+                        layer,
+                        number,
+                        x_mm,
+                        y_mm,
+                    },
+                    None => Reply::Reflector {
+                        layer,
+                        number: 0xFF,
+                        x_mm: 0,
+                        y_mm: 0,
+                    },
                 }
             }
             Request::Download => {
                 self.mode = Mode::Download;
-                Reply::Ack { mode: b'D', function: b'A' }
+                Reply::Ack {
+                    mode: b'D',
+                    function: b'A',
+                }
             }
-            Request::DownloadReflector { layer, number, x_mm, y_mm } => {
+            Request::DownloadReflector {
+                layer,
+                number,
+                x_mm,
+                y_mm,
+            } => {
                 if self.mode != Mode::Download {
                     return Self::error(b'R', error::GROUP_IO, error::SPEC_WRONG_COMMAND);
                 }
@@ -188,8 +228,17 @@ mod tests {
     #[test]
     fn position_only_in_positioning_mode() {
         let mut d = Device::new(&ring(), 0.0, 1);
-        assert!(matches!(ask(&mut d, Request::GetPosition), Some(Reply::Error { spec: 3, .. })));
-        assert_eq!(ask(&mut d, Request::PositioningMean(4)), Some(Reply::Ack { mode: b'P', function: b'A' }));
+        assert!(matches!(
+            ask(&mut d, Request::GetPosition),
+            Some(Reply::Error { spec: 3, .. })
+        ));
+        assert_eq!(
+            ask(&mut d, Request::PositioningMean(4)),
+            Some(Reply::Ack {
+                mode: b'P',
+                function: b'A'
+            })
+        );
         let Some(Reply::Position(p)) = ask(&mut d, Request::GetPosition) else {
             panic!("no position");
         };
@@ -201,13 +250,35 @@ mod tests {
     #[test]
     fn reflectors_download_and_upload_back() {
         let mut d = Device::new(&[], 0.0, 1);
-        assert!(matches!(ask(&mut d, Request::Positioning), Some(Reply::Error { spec: 9, .. })));
+        assert!(matches!(
+            ask(&mut d, Request::Positioning),
+            Some(Reply::Error { spec: 9, .. })
+        ));
         ask(&mut d, Request::Download);
         for (i, (x, y)) in ring().into_iter().enumerate() {
-            let r = Request::DownloadReflector { layer: 0, number: i as u8, x_mm: (x * 1000.0) as i32, y_mm: (y * 1000.0) as i32 };
-            assert_eq!(ask(&mut d, r), Some(Reply::Stored { layer: 0, number: i as u8 }));
+            let r = Request::DownloadReflector {
+                layer: 0,
+                number: i as u8,
+                x_mm: (x * 1000.0) as i32,
+                y_mm: (y * 1000.0) as i32,
+            };
+            assert_eq!(
+                ask(&mut d, r),
+                Some(Reply::Stored {
+                    layer: 0,
+                    number: i as u8
+                })
+            );
         }
-        ask(&mut d, Request::DownloadReflector { layer: 0, number: 0xFF, x_mm: 0, y_mm: 0 });
+        ask(
+            &mut d,
+            Request::DownloadReflector {
+                layer: 0,
+                number: 0xFF,
+                x_mm: 0,
+                y_mm: 0,
+            },
+        );
         ask(&mut d, Request::Upload);
         let mut uploaded = 0;
         while let Some(Reply::Reflector { number, .. }) = ask(&mut d, Request::UploadNext(0)) {
@@ -218,7 +289,13 @@ mod tests {
         }
         assert_eq!(uploaded, 8);
         ask(&mut d, Request::Standby);
-        assert_eq!(ask(&mut d, Request::Positioning), Some(Reply::Ack { mode: b'P', function: b'A' }));
+        assert_eq!(
+            ask(&mut d, Request::Positioning),
+            Some(Reply::Ack {
+                mode: b'P',
+                function: b'A'
+            })
+        );
     }
 
     #[test]
@@ -226,6 +303,9 @@ mod tests {
         let mut d = Device::new(&ring(), 0.0, 1);
         let reply = d.respond(&Frame::new(b'X', b'Q', vec![]), (0.0, 0.0, 0.0));
         assert_eq!(reply.mode, b'X');
-        assert!(matches!(Reply::parse(&reply), Some(Reply::Error { spec: 1, .. })));
+        assert!(matches!(
+            Reply::parse(&reply),
+            Some(Reply::Error { spec: 1, .. })
+        ));
     }
 }

@@ -4,9 +4,11 @@
 #![warn(missing_docs)]
 
 pub mod device;
+pub mod driver;
 pub mod frame;
 pub mod locate;
 pub mod message;
+pub mod serial;
 
 pub use frame::{Frame, FrameError, Framer, FramerStats};
 pub use message::{Position, Reply, Request};

@@ -120,7 +120,11 @@ pub fn solve(obs: &[((f64, f64), f64)], guess: Option<[f64; 3]>) -> Option<Fix> 
             for dx in [-10.0, -5.0, 0.0, 5.0, 10.0] {
                 for dy in [-10.0, -5.0, 0.0, 5.0, 10.0] {
                     for k in 0..8 {
-                        s.push([cx + dx, cy + dy, wrap(f64::from(k) * core::f64::consts::FRAC_PI_4)]);
+                        s.push([
+                            cx + dx,
+                            cy + dy,
+                            wrap(f64::from(k) * core::f64::consts::FRAC_PI_4),
+                        ]);
                     }
                 }
             }
@@ -166,7 +170,10 @@ mod tests {
         let truth = (3.0, -2.0, 2.5);
         let obs = measure(&ring(), truth.0, truth.1, truth.2, || 0.0);
         let fix = solve(&obs, None).expect("fix");
-        assert!((fix.x - truth.0).abs() < 1e-6 && (fix.y - truth.1).abs() < 1e-6, "{fix:?}");
+        assert!(
+            (fix.x - truth.0).abs() < 1e-6 && (fix.y - truth.1).abs() < 1e-6,
+            "{fix:?}"
+        );
         assert!(wrap(fix.heading - truth.2).abs() < 1e-6);
         assert_eq!(quality(&fix), 100);
     }
@@ -184,7 +191,13 @@ mod tests {
     fn two_reflectors_are_not_enough() {
         let obs = measure(&[(5.0, 0.0), (0.0, 5.0)], 0.0, 0.0, 0.0, || 0.0);
         assert_eq!(solve(&obs, None), None);
-        let far = measure(&[(100.0, 0.0), (0.0, 100.0), (0.5, 0.0)], 0.0, 0.0, 0.0, || 0.0);
+        let far = measure(
+            &[(100.0, 0.0), (0.0, 100.0), (0.5, 0.0)],
+            0.0,
+            0.0,
+            0.0,
+            || 0.0,
+        );
         assert!(far.is_empty(), "out of range and too close are not seen");
     }
 
@@ -193,7 +206,10 @@ mod tests {
     impl Lcg {
         fn gaussian(&mut self, sigma: f64) -> f64 {
             let mut u = || {
-                self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                self.0 = self
+                    .0
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 ((self.0 >> 11) as f64 / (1u64 << 53) as f64).max(1e-300)
             };
             let (a, b) = (u(), u());

@@ -1,0 +1,93 @@
+//! `agv run nav200 --port PATH`: the NAV-200 driver process. The link
+//! (`agv_nav200::driver`) owns the port and the polling; this file
+//! publishes each outcome on pose/nav: a valid fix, "no position" or a
+//! timeout, so consumers never mistake a stale pose for a fresh one. The
+//! NAV-200 is taken to be mounted over the axle midpoint.
+use crate::cli::{Common, Nav200Args};
+use crate::context::Context;
+use crate::exit::{self, Outcome};
+use agv_nav200::driver::{Driver, DriverConfig, DriverStats, Events, Poll};
+use agv_nav200::message::bdeg_to_rad;
+use agv_shared::clock::{Clock, Stamp};
+use agv_shared::heartbeat::HeartbeatSender;
+use agv_shared::msg::{NavPose, NavStatus, ServiceState};
+use agv_shared::topics;
+use agv_shared::transport::Publisher;
+use core::time::Duration;
+use std::time::Instant;
+
+struct Publish<'a> {
+    ctx: &'a Context,
+    poses: Publisher<NavPose>,
+    heartbeat: HeartbeatSender,
+    last_valid: Option<Instant>,
+}
+
+impl Events for Publish<'_> {
+    fn poll(&mut self, outcome: Poll, requested: Instant, received: Instant, stats: &DriverStats) {
+        // The device measured somewhere between request and reply.
+        let back = received.elapsed() + (received - requested) / 2;
+        let stamp = Stamp(
+            self.ctx
+                .clock
+                .now()
+                .ns()
+                .saturating_sub(back.as_nanos() as u64),
+        );
+        let mut pose = NavPose {
+            driver_errors: stats.errors() as u32,
+            ..NavPose::default()
+        };
+        match outcome {
+            Poll::Position(p) if p.is_valid() => {
+                pose.x_m = f64::from(p.x_mm) / 1000.0;
+                pose.y_m = f64::from(p.y_mm) / 1000.0;
+                pose.heading_rad = bdeg_to_rad(p.orientation);
+                pose.quality = p.quality;
+                pose.reflectors_used = p.reflectors;
+                pose.status = NavStatus::Valid.into();
+                self.last_valid = Some(received);
+            }
+            Poll::Position(p) => {
+                pose.reflectors_used = p.reflectors;
+                pose.status = NavStatus::NoPosition.into();
+            }
+            Poll::Error => pose.status = NavStatus::NoPosition.into(),
+            Poll::Timeout => pose.status = NavStatus::Timeout.into(),
+        }
+        if let Err(e) = self.poses.publish(pose, stamp) {
+            tracing::warn!("cannot publish: {e}");
+        }
+    }
+
+    fn idle(&mut self, stats: &DriverStats) -> bool {
+        let fresh = self
+            .last_valid
+            .is_some_and(|t| t.elapsed() < Duration::from_millis(500));
+        let state = if fresh {
+            ServiceState::Running
+        } else {
+            ServiceState::Degraded
+        };
+        let _ = self
+            .heartbeat
+            .beat(self.ctx.clock.now(), state, stats.positions, stats.errors());
+        self.ctx.node.wait(Duration::ZERO).is_ok()
+    }
+}
+
+/// Runs the driver until SIGINT/SIGTERM.
+pub fn run(common: &Common, args: &Nav200Args) -> Outcome {
+    let ctx = Context::open(common, "nav200")?;
+    let mut events = Publish {
+        ctx: &ctx,
+        poses: Publisher::new(&ctx.node, &topics::POSE_NAV).map_err(exit::runtime)?,
+        heartbeat: HeartbeatSender::new(&ctx.node, "nav200").map_err(exit::runtime)?,
+        last_valid: None,
+    };
+    let mut driver = Driver::new(DriverConfig::new(args.port.clone()));
+    tracing::info!(port = %args.port.display(), "NAV-200 driver starting");
+    driver.run(&mut events);
+    tracing::info!(stats = ?driver.stats(), "NAV-200 driver stopped");
+    Ok(())
+}

@@ -70,6 +70,11 @@ pub enum Command {
     Hz(HzArgs),
     /// Remove the domain's shared memory and directories completely.
     Clean(CleanArgs),
+    /// Check a scenario file (format v1) and summarise it.
+    Scenario {
+        /// The scenario file.
+        file: std::path::PathBuf,
+    },
     /// Publish drive commands (speed, heading) at a rate: jog the vehicle.
     Drive(DriveArgs),
     /// Drive the thesis' 20 s speed and turn profile (Figs. 5.2-5.6) through

@@ -32,6 +32,7 @@ fn main() -> ExitCode {
         Command::Clean(args) => tools::clean::run(&cli.common, &args),
         Command::Profile(args) => profile::run(&args),
         Command::Drive(args) => drive::run(&cli.common, &args),
+        Command::Scenario { file } => tools::scenario::run(&file),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

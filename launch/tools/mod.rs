@@ -2,6 +2,7 @@
 pub mod clean;
 pub mod echo;
 pub mod hz;
+pub mod scenario;
 pub mod topics;
 
 use crate::exit::{self, Failure};

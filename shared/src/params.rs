@@ -155,19 +155,11 @@ impl Params {
     /// Parses and validates `text`; `file` is only used in errors.
     pub fn from_toml(text: &str, file: &Path) -> Result<Self, ParamsError> {
         let params: Params = toml::from_str(text).map_err(|e| {
-            let before = e.span().map(|s| &text[..s.start.min(text.len())]);
-            let at = before.map_or(String::new(), |b| {
-                format!(" (line {})", b.matches('\n').count() + 1)
-            });
-            let table = before.and_then(enclosing_table);
-            let key = unknown_key(e.message()).map(|k| match table {
-                Some(t) => format!("{t}.{k}"),
-                None => k,
-            });
+            let (key, reason) = locate_toml_error(text, &e);
             ParamsError {
                 file: file.to_owned(),
-                key: key.unwrap_or_else(|| table.unwrap_or("<file>").to_owned()),
-                reason: format!("{}{at}", e.message().trim()),
+                key,
+                reason,
             }
         })?;
         params.validate(file)?;
@@ -242,6 +234,33 @@ impl Params {
         }
         Ok(())
     }
+}
+
+/// The dotted key and the reason of a TOML error, for messages that name
+/// file, key and reason: unknown keys as `table.key` (arrays of tables as
+/// `table[i].key`), other errors as the table they are in, with the line.
+pub fn locate_toml_error(text: &str, e: &toml::de::Error) -> (String, String) {
+    let before = e.span().map(|s| &text[..s.start.min(text.len())]);
+    let at = before.map_or(String::new(), |b| {
+        format!(" (line {})", b.matches('\n').count() + 1)
+    });
+    let table = before.and_then(|b| {
+        let name = enclosing_table(b)?;
+        let header = format!("[[{name}]]");
+        let count = b.matches(header.as_str()).count();
+        Some(if count > 0 {
+            format!("{name}[{}]", count - 1)
+        } else {
+            name.to_owned()
+        })
+    });
+    let key = match (unknown_key(e.message()), &table) {
+        (Some(k), Some(t)) => format!("{t}.{k}"),
+        (Some(k), None) => k,
+        (None, Some(t)) => t.clone(),
+        (None, None) => "<file>".to_owned(),
+    };
+    (key, format!("{}{at}", e.message().trim()))
 }
 
 /// The `[table]` a position in the file is in.

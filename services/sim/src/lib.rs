@@ -1,0 +1,8 @@
+//! agv-sim: the simulated world. Scenario files (format v1 of
+//! SCENARIOS.md) and the obstacles' motion; the raycasting world, the run
+//! judge and `agv sim` build on these.
+#![warn(missing_docs)]
+
+pub mod scenario;
+
+pub use scenario::{Motion, Obstacle, Scenario, ScenarioError, Shape};

@@ -119,12 +119,40 @@ pub enum RunService {
     /// An LMS-151 on loopback TCP, speaking CoLa-A as the device does, with
     /// a synthetic scene until the simulated world feeds it.
     Lms151Emulator(Lms151EmulatorArgs),
+    /// The simulated world of a scenario: it moves the obstacles on the
+    /// run's clock and serves an LMS-151 (TCP) and a NAV-200 (pty) that see
+    /// it from the plant's true pose.
+    World(WorldArgs),
     /// The NAV-200 driver: binary telegrams over RS-232 (a pty in sim),
     /// fixes published on pose/nav.
     Nav200(Nav200Args),
     /// A NAV-200 on a pseudo-terminal, locating itself from reflector
     /// bearings around the simulated plant's true pose.
     Nav200Emulator(Nav200EmulatorArgs),
+}
+
+/// `agv run world`.
+#[derive(Debug, Clone, Args)]
+pub struct WorldArgs {
+    /// The scenario file (format v1).
+    #[arg(long)]
+    pub scenario: std::path::PathBuf,
+    /// Where the emulated LMS-151 listens.
+    #[arg(long, default_value = "127.0.0.1:2111")]
+    pub lms_listen: String,
+    /// Path to link to the emulated NAV-200's serial line (a pty).
+    #[arg(long, default_value = "/tmp/agv-nav200")]
+    pub nav_link: std::path::PathBuf,
+    /// Scanner mount on the vehicle: X,Y (m from the axle midpoint).
+    #[arg(long, default_value = "0.45,0", value_parser = parse_xy, allow_hyphen_values = true)]
+    pub lms_mount: (f64, f64),
+}
+
+fn parse_xy(text: &str) -> Result<(f64, f64), String> {
+    match parse_points(text)?[..] {
+        [p] => Ok(p),
+        _ => Err(format!("{text:?} is not X,Y")),
+    }
 }
 
 /// `agv run nav200`.

@@ -16,3 +16,5 @@ mod nav200;
 mod tools;
 /// The wheel loop as a process with the plant: safe stops.
 mod wheels;
+/// Plant, world and both sensor drivers: what the drivers see is the world.
+mod world;

@@ -8,3 +8,4 @@ pub mod plant;
 pub mod scan_pattern;
 pub mod sim_clock;
 pub mod wheels;
+pub mod world;

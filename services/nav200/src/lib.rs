@@ -5,6 +5,7 @@
 
 pub mod device;
 pub mod driver;
+pub mod emulator;
 pub mod frame;
 pub mod locate;
 pub mod message;

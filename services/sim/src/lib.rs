@@ -3,6 +3,8 @@
 //! judge and `agv sim` build on these.
 #![warn(missing_docs)]
 
+pub mod raycast;
 pub mod scenario;
+pub mod sensors;
 
 pub use scenario::{Motion, Obstacle, Scenario, ScenarioError, Shape};

@@ -1,0 +1,194 @@
+//! `agv run world --scenario FILE`: the factory around the vehicle. The
+//! main thread follows the plant's true pose (iceoryx2 ports stay on it);
+//! two threads serve the device emulators from a shared snapshot of that
+//! pose and the run's time: the LMS-151 on TCP (ranges ray-cast from the
+//! scanner's mount) and the NAV-200 on a pty (bearings to the scenario's
+//! reflectors). Judging the run and the report are still to come.
+use crate::cli::{ClockKind, Common, WorldArgs};
+use crate::context::Context;
+use crate::exit::{self, Outcome};
+use agv_lms151::emulator::{Device as LmsDevice, Faults as LmsFaults, ScanSource};
+use agv_nav200::device::Device as NavDevice;
+use agv_nav200::emulator::Faults as NavFaults;
+use agv_nav200::serial::Pty;
+use agv_shared::clock::Clock;
+use agv_shared::heartbeat::HeartbeatSender;
+use agv_shared::msg::ServiceState;
+use agv_shared::noise::Noise;
+use agv_shared::topics;
+use agv_shared::transport::Subscriber;
+use agv_sim::Scenario;
+use agv_sim::sensors::{ScannerMount, scan_ranges_mm};
+use anyhow::Context as _;
+use core::time::Duration;
+use std::net::TcpListener;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// The true pose and the scenario time, shared with the emulator threads.
+#[derive(Debug, Clone, Copy, Default)]
+struct Snapshot {
+    pose: (f64, f64, f64),
+    t_s: f64,
+}
+
+type Shared = Arc<Mutex<Snapshot>>;
+
+/// Typical reflector distance, m, for turning the scenario's position noise
+/// into bearing noise.
+const TYPICAL_REFLECTOR_RANGE_M: f64 = 15.0;
+
+fn read(shared: &Shared) -> Snapshot {
+    // A poisoned lock only means a thread panicked mid-copy of plain data.
+    *shared.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+struct WorldScan {
+    scenario: Arc<Scenario>,
+    mount: ScannerMount,
+    shared: Shared,
+    noise: Noise,
+}
+
+impl ScanSource for WorldScan {
+    fn fill(&mut self, _: u64, first_deg: f64, step_deg: f64, ranges_mm: &mut [u16]) {
+        let now = read(&self.shared);
+        scan_ranges_mm(
+            &self.scenario,
+            self.mount,
+            now.pose,
+            now.t_s,
+            first_deg,
+            step_deg,
+            &mut self.noise,
+            ranges_mm,
+        );
+    }
+}
+
+/// Runs until SIGINT/SIGTERM.
+pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
+    let scenario = Arc::new(Scenario::load(&args.scenario).map_err(exit::config)?);
+    let listener = TcpListener::bind(&args.lms_listen)
+        .with_context(|| format!("listening on {}", args.lms_listen))
+        .map_err(exit::config)?;
+    let mut pty = Pty::open()
+        .context("opening a pseudo-terminal")
+        .map_err(exit::runtime)?;
+    let _ = std::fs::remove_file(&args.nav_link);
+    std::os::unix::fs::symlink(&pty.slave_path, &args.nav_link)
+        .with_context(|| format!("linking {}", args.nav_link.display()))
+        .map_err(exit::config)?;
+    let ctx = Context::open(common, "world")?;
+    let truth = Subscriber::new(&ctx.node, &topics::POSE_TRUE).map_err(exit::runtime)?;
+    let mut heartbeat = HeartbeatSender::new(&ctx.node, "world").map_err(exit::runtime)?;
+    let start = Snapshot {
+        pose: (
+            scenario.start[0],
+            scenario.start[1],
+            scenario.start_heading_rad,
+        ),
+        t_s: 0.0,
+    };
+    let shared: Shared = Arc::new(Mutex::new(start));
+    let stop = Arc::new(AtomicBool::new(false));
+    println!(
+        "world {:?}: LMS-151 on {}, NAV-200 on {} (linked from {})",
+        scenario.name,
+        args.lms_listen,
+        pty.slave_path.display(),
+        args.nav_link.display()
+    );
+
+    let lms = {
+        let mut source = WorldScan {
+            scenario: Arc::clone(&scenario),
+            mount: ScannerMount {
+                x_m: args.lms_mount.0,
+                y_m: args.lms_mount.1,
+            },
+            shared: Arc::clone(&shared),
+            noise: Noise::new(scenario.seed),
+        };
+        let stop = Arc::clone(&stop);
+        std::thread::spawn(move || {
+            let mut device = LmsDevice::default();
+            agv_lms151::emulator::serve(
+                &listener,
+                &mut device,
+                &mut source,
+                LmsFaults::default(),
+                &stop,
+            )
+        })
+    };
+    let nav = {
+        let reflectors: Vec<(f64, f64)> =
+            scenario.reflectors.iter().map(|r| (r[0], r[1])).collect();
+        // The scenario gives the noise of the device's *output*; the device
+        // measures bearings. At the ~15 m typical of a reflector layout, a
+        // bearing error of sigma / 15 m moves the fix by about sigma.
+        let bearing_sigma = (scenario.sensors.nav_position_noise_m / TYPICAL_REFLECTOR_RANGE_M)
+            .min(scenario.sensors.nav_heading_noise_deg.to_radians());
+        let seed = scenario.seed.wrapping_add(1);
+        let shared = Arc::clone(&shared);
+        let stop = Arc::clone(&stop);
+        std::thread::spawn(move || {
+            let mut device = NavDevice::new(&reflectors, bearing_sigma, seed);
+            agv_nav200::emulator::serve(
+                &mut pty,
+                &mut device,
+                || read(&shared).pose,
+                NavFaults::default(),
+                &stop,
+                |_| {},
+            )
+        })
+    };
+
+    let t0 = ctx.clock.now();
+    let mut updates = 0u64;
+    while ctx.node.wait(Duration::from_millis(5)).is_ok() {
+        let now = ctx.clock.now();
+        let t_s = match common.clock {
+            ClockKind::Sim => now.secs_f64(),
+            ClockKind::Wall => now.since(t0).as_secs_f64(),
+        };
+        let pose = truth.poll_latest().map_err(exit::runtime)?;
+        {
+            let mut snap = shared.lock().unwrap_or_else(|e| e.into_inner());
+            snap.t_s = t_s;
+            if let Some(p) = pose {
+                snap.pose = (p.x_m, p.y_m, p.heading_rad);
+            }
+        }
+        updates += 1;
+        let _ = heartbeat.beat(now, ServiceState::Running, updates, 0);
+        if lms.is_finished() || nav.is_finished() {
+            break;
+        }
+    }
+    stop.store(true, Ordering::Relaxed);
+    let lms_result = lms.join();
+    let nav_result = nav.join();
+    let _ = std::fs::remove_file(&args.nav_link);
+    for (name, result) in [
+        ("LMS-151", lms_result.map(|r| r.map(|_| ()))),
+        ("NAV-200", nav_result.map(|r| r.map(|_| ()))),
+    ] {
+        match result {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => {
+                return Err(exit::runtime(anyhow::anyhow!(
+                    "{name} emulator failed: {e}"
+                )));
+            }
+            Err(_) => {
+                return Err(exit::runtime(anyhow::anyhow!(
+                    "{name} emulator thread panicked"
+                )));
+            }
+        }
+    }
+    Ok(())
+}

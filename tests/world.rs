@@ -1,0 +1,117 @@
+use crate::util::*;
+use agv_shared::msg::{BeamStatus, FusedPose, NavPose, NavStatus, ScanFrame};
+use agv_sim::Scenario;
+use agv_sim::raycast::Geometry;
+use std::path::Path;
+
+fn free_port() -> u16 {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+    listener.local_addr().expect("addr").port()
+}
+
+/// Plant, world and both drivers as separate processes on the thesis static
+/// scenario, the vehicle at its start: the NAV fix agrees with the true pose
+/// within 3 cm and 0.5 deg, and every scan beam agrees with a direct ray
+/// cast from the true pose within five sigma of the range noise (or is
+/// marked no-echo where the ray hits nothing).
+#[test]
+fn drivers_see_the_world_as_a_direct_raycast_does() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios/thesis-static.toml");
+    let scenario = Scenario::load(&file).expect("scenario");
+    let mut sut = TestDomain::new("world-static");
+    let device = format!("127.0.0.1:{}", free_port());
+    let link = std::env::temp_dir().join(format!("{}.nav", sut.name));
+    let link_arg = link.to_string_lossy().into_owned();
+    let start = format!(
+        "{},{},{}",
+        scenario.start[0],
+        scenario.start[1],
+        scenario.start_heading_rad.to_degrees()
+    );
+    sut.spawn(&["run", "plant", &format!("--start={start}")]);
+    let world = sut.spawn(&[
+        "run",
+        "world",
+        "--scenario",
+        &file.to_string_lossy(),
+        "--lms-listen",
+        &device,
+        "--nav-link",
+        &link_arg,
+    ]);
+    let _ = world.next_line(); // listening and linked
+    sut.spawn(&["run", "lms151", "--device", &device]);
+    sut.spawn(&["run", "nav200", "--port", &link_arg]);
+
+    let truth = sut.run(&[
+        "echo",
+        "pose/true",
+        "--json",
+        "--count",
+        "1",
+        "--timeout",
+        "20s",
+    ]);
+    let truth: FusedPose = serde_json::from_str(truth.stdout.trim()).expect("truth");
+
+    let navs = sut.spawn(&["echo", "pose/nav", "--json"]);
+    let mut valid = 0;
+    while valid < 8 {
+        let p: NavPose = serde_json::from_str(&navs.next_line()).expect("nav");
+        if p.status != u8::from(NavStatus::Valid) {
+            continue;
+        }
+        valid += 1;
+        assert!(p.reflectors_used >= 3);
+        let err = (p.x_m - truth.x_m).hypot(p.y_m - truth.y_m);
+        assert!(err < 0.03, "NAV fix {err} m from the truth: {p:?}");
+        assert!((p.heading_rad - truth.heading_rad).abs() < 0.5f64.to_radians());
+    }
+
+    let scans = sut.run(&[
+        "echo",
+        "scan/front",
+        "--json",
+        "--count",
+        "3",
+        "--timeout",
+        "20s",
+    ]);
+    let sigma = scenario.sensors.lms_range_noise_m as f32;
+    let geometry = Geometry::at(&scenario.obstacles, None, 0.0);
+    let (s, c) = truth.heading_rad.sin_cos();
+    let origin = [truth.x_m + 0.45 * c, truth.y_m + 0.45 * s];
+    for line in scans.stdout.lines() {
+        let scan: ScanFrame = serde_json::from_str(line).expect("scan");
+        assert_eq!(scan.count, 1081);
+        let mut hits = 0;
+        for i in 0..scan.len() {
+            let angle = truth.heading_rad + f64::from(scan.angle_rad(i));
+            match geometry
+                .cast(origin, angle)
+                .filter(|r| *r <= f64::from(scan.range_max_m))
+            {
+                Some(expected) => {
+                    let got = scan
+                        .valid_range_m(i)
+                        .unwrap_or_else(|| panic!("beam {i}: no return, expected {expected}"));
+                    assert!(
+                        (got - expected as f32).abs() < 5.0 * sigma + 0.002,
+                        "beam {i}: {got} vs {expected}"
+                    );
+                    hits += 1;
+                }
+                None => assert_ne!(
+                    scan.beam_status[i],
+                    u8::from(BeamStatus::Valid),
+                    "beam {i} hit nothing"
+                ),
+            }
+        }
+        assert!(
+            hits > 50,
+            "the box ahead should fill many beams, got {hits}"
+        );
+    }
+    let _ = std::fs::remove_file(&link);
+}

@@ -146,6 +146,10 @@ pub struct WorldArgs {
     /// Scanner mount on the vehicle: X,Y (m from the axle midpoint).
     #[arg(long, default_value = "0.45,0", value_parser = parse_xy, allow_hyphen_values = true)]
     pub lms_mount: (f64, f64),
+    /// Write the run report (SCENARIOS.md format) here when the goal is
+    /// reached, the time limit passes, or the world stops.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<std::path::PathBuf>,
 }
 
 fn parse_xy(text: &str) -> Result<(f64, f64), String> {

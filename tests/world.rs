@@ -29,6 +29,8 @@ fn drivers_see_the_world_as_a_direct_raycast_does() {
         scenario.start_heading_rad.to_degrees()
     );
     sut.spawn(&["run", "plant", &format!("--start={start}")]);
+    let report = std::env::temp_dir().join(format!("{}.report.json", sut.name));
+    let report_arg = report.to_string_lossy().into_owned();
     let world = sut.spawn(&[
         "run",
         "world",
@@ -38,6 +40,8 @@ fn drivers_see_the_world_as_a_direct_raycast_does() {
         &device,
         "--nav-link",
         &link_arg,
+        "--report",
+        &report_arg,
     ]);
     let _ = world.next_line(); // listening and linked
     sut.spawn(&["run", "lms151", "--device", &device]);
@@ -113,5 +117,19 @@ fn drivers_see_the_world_as_a_direct_raycast_does() {
             "the box ahead should fill many beams, got {hits}"
         );
     }
+
+    // Stopping the world writes the run report: standing at the start is
+    // no collision, the clearance is the gap to the first box, no goal.
+    assert!(sut.signal_and_reap(world.pid, libc::SIGTERM).success());
+    let text = std::fs::read_to_string(&report).expect("report written");
+    let r: serde_json::Value = serde_json::from_str(&text).expect("json");
+    assert_eq!(r["format"], 1);
+    assert_eq!(r["scenario"], "thesis-static");
+    assert_eq!(r["collided"], false);
+    assert_eq!(r["reached_goal"], false);
+    let clearance = r["min_clearance_m"].as_f64().expect("clearance");
+    assert!(clearance > 5.0 && clearance < 10.0, "{clearance}");
+    assert!(!r["trajectory"].as_array().expect("trajectory").is_empty());
     let _ = std::fs::remove_file(&link);
+    let _ = std::fs::remove_file(&report);
 }

@@ -3,7 +3,8 @@
 //! two threads serve the device emulators from a shared snapshot of that
 //! pose and the run's time: the LMS-151 on TCP (ranges ray-cast from the
 //! scanner's mount) and the NAV-200 on a pty (bearings to the scenario's
-//! reflectors). Judging the run and the report are still to come.
+//! reflectors). It judges the run on the true pose (collision, clearance,
+//! goal, time limit) and writes the report with `--report`.
 use crate::cli::{ClockKind, Common, WorldArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
@@ -15,9 +16,11 @@ use agv_shared::clock::Clock;
 use agv_shared::heartbeat::HeartbeatSender;
 use agv_shared::msg::ServiceState;
 use agv_shared::noise::Noise;
+use agv_shared::params::Params;
 use agv_shared::topics;
 use agv_shared::transport::Subscriber;
 use agv_sim::Scenario;
+use agv_sim::judge::{Judge, Report};
 use agv_sim::sensors::{ScannerMount, scan_ranges_mm};
 use anyhow::Context as _;
 use core::time::Duration;
@@ -146,6 +149,15 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         })
     };
 
+    let vehicle = Params::default().vehicle;
+    let mut judge = Judge::new(
+        &scenario,
+        vehicle.footprint_length_m,
+        vehicle.footprint_width_m,
+        "launch",
+    );
+    let mut written = false;
+    let wall_start = std::time::Instant::now();
     let t0 = ctx.clock.now();
     let mut updates = 0u64;
     while ctx.node.wait(Duration::from_millis(5)).is_ok() {
@@ -162,6 +174,15 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
                 snap.pose = (p.x_m, p.y_m, p.heading_rad);
             }
         }
+        if let Some(p) = pose {
+            judge.observe(t_s, p.x_m, p.y_m, p.heading_rad, p.v_mps, p.omega_radps);
+        }
+        if judge.finished() && !written {
+            written = true;
+            let r = judge.report(wall_start.elapsed().as_secs_f64());
+            tracing::info!("{}", summary(&r));
+            write_report(args, &r)?;
+        }
         updates += 1;
         let _ = heartbeat.beat(now, ServiceState::Running, updates, 0);
         if lms.is_finished() || nav.is_finished() {
@@ -169,6 +190,9 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         }
     }
     stop.store(true, Ordering::Relaxed);
+    let r = judge.report(wall_start.elapsed().as_secs_f64());
+    println!("{}", summary(&r));
+    write_report(args, &r)?;
     let lms_result = lms.join();
     let nav_result = nav.join();
     let _ = std::fs::remove_file(&args.nav_link);
@@ -191,4 +215,32 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         }
     }
     Ok(())
+}
+
+fn summary(r: &Report) -> String {
+    format!(
+        "{}: {} in {} s, collided {}, min clearance {:.2} m, path {:.1} m, stops {}",
+        r.scenario,
+        if r.reached_goal {
+            "goal reached"
+        } else {
+            "goal not reached"
+        },
+        r.time_to_goal_s
+            .map_or("-".to_owned(), |t| format!("{t:.1}")),
+        r.collided,
+        r.min_clearance_m,
+        r.path_length_m,
+        r.stops
+    )
+}
+
+fn write_report(args: &WorldArgs, r: &Report) -> Result<(), crate::exit::Failure> {
+    let Some(path) = &args.report else {
+        return Ok(());
+    };
+    let text = serde_json::to_string(r).map_err(exit::runtime)?;
+    std::fs::write(path, text)
+        .with_context(|| format!("writing {}", path.display()))
+        .map_err(exit::runtime)
 }

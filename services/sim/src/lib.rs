@@ -3,6 +3,7 @@
 //! judge and `agv sim` build on these.
 #![warn(missing_docs)]
 
+pub mod judge;
 pub mod raycast;
 pub mod scenario;
 pub mod sensors;

@@ -1,5 +1,5 @@
 use crate::util::*;
-use agv_shared::msg::{FusedPose, NavPose, NavStatus};
+use agv_shared::msg::{FusedPose, Heartbeat, NavPose, NavStatus};
 use std::time::Instant;
 
 fn next_pose(echo: &Spawned) -> NavPose {
@@ -71,6 +71,31 @@ fn nav_fixes_match_the_truth_and_survive_a_device_restart() {
         (0.08..0.2).contains(&median_s),
         "fixes every {median_s} s, not ~8 Hz"
     );
+
+    // The junk was seen and counted (bad checksums), and survived above.
+    let deadline = Instant::now() + WATCHDOG;
+    loop {
+        let beats = sut.run(&[
+            "echo",
+            "heartbeat",
+            "--json",
+            "--count",
+            "10",
+            "--timeout",
+            "20s",
+        ]);
+        let counted = beats.stdout.lines().any(|l| {
+            let b: Heartbeat = serde_json::from_str(l).expect("heartbeat");
+            b.service_name() == "nav200" && b.errors > 0
+        });
+        if counted {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the driver never counted the injected junk"
+        );
+    }
 
     sut.signal_and_reap(emulator.pid, libc::SIGKILL);
     wait_for_status(&echo, NavStatus::Timeout);

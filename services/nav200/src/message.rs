@@ -176,10 +176,17 @@ impl Request {
             (b'P', b'A', 0) => Request::Positioning,
             (b'P', b'N', 1) => Request::PositioningMean(d[0]),
             (b'P', b'P', 0) => Request::GetPosition,
-            (b'P', b'V', 6) => Request::GetPositionWithSpeed {
+            // PV (world frame) and Pw (vehicle frame) with omega, Pv without:
+            // the emulator answers them alike, from the true pose.
+            (b'P', b'V' | b'w', 6) => Request::GetPositionWithSpeed {
                 vx: i16_at(d, 0)?,
                 vy: i16_at(d, 2)?,
                 omega: i16_at(d, 4)?,
+            },
+            (b'P', b'v', 4) => Request::GetPositionWithSpeed {
+                vx: i16_at(d, 0)?,
+                vy: i16_at(d, 2)?,
+                omega: 0,
             },
             (b'P', b'L', 1) => Request::ChangeLayer(d[0]),
             (b'U', b'A', 0) => Request::Upload,

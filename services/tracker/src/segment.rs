@@ -1,0 +1,160 @@
+//! From a scan to clusters in the world frame. A new cluster starts where
+//! consecutive returns are farther apart than the adaptive breakpoint
+//! distance (Borges & Aldon), capped so two people a metre apart at 15 m
+//! stay two.
+use agv_shared::msg::ScanFrame;
+
+/// Segmentation settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentConfig {
+    /// Worst acceptable incidence angle lambda, rad.
+    pub lambda_rad: f64,
+    /// Range noise 1-sigma, m.
+    pub range_sigma_m: f64,
+    /// Cap on the breakpoint distance, m.
+    pub max_gap_m: f64,
+    /// Fewest returns a cluster needs.
+    pub min_points: usize,
+}
+
+impl Default for SegmentConfig {
+    fn default() -> Self {
+        Self {
+            lambda_rad: 10f64.to_radians(),
+            range_sigma_m: 0.01,
+            max_gap_m: 0.4,
+            min_points: 3,
+        }
+    }
+}
+
+/// A cluster and its features, world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cluster {
+    /// Mean of the points, m.
+    pub centroid: [f64; 2],
+    /// Estimated centre of the object: the centroid moved away from the
+    /// scanner by pi/4 of the half extent, where the centroid of the
+    /// visible half of a round object lies (people, poles).
+    pub center: [f64; 2],
+    /// First and last point (the thesis' edge points), m.
+    pub edges: [[f64; 2]; 2],
+    /// Point nearest the scanner, m.
+    pub nearest: [f64; 2],
+    /// Distance between the edges, m.
+    pub extent_m: f64,
+    /// Returns in the cluster.
+    pub points: usize,
+}
+
+/// Where the scan was taken: vehicle pose (x, y, heading) in the world.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading, rad.
+    pub heading: f64,
+}
+
+/// Breakpoint distance after a return at `range` with beam spacing `step`.
+pub fn breakpoint(config: &SegmentConfig, range: f64, step: f64) -> f64 {
+    let abd = range * step.sin() / (config.lambda_rad - step).sin() + 3.0 * config.range_sigma_m;
+    abd.min(config.max_gap_m)
+}
+
+/// Clusters of `scan` seen from `pose`, written into `out` (cleared first;
+/// capacity is the caller's, so a steady state allocates nothing).
+pub fn segment(scan: &ScanFrame, pose: Pose, config: &SegmentConfig, out: &mut Vec<Cluster>) {
+    out.clear();
+    let (s, c) = pose.heading.sin_cos();
+    let origin = [
+        pose.x + c * f64::from(scan.mount_x_m) - s * f64::from(scan.mount_y_m),
+        pose.y + s * f64::from(scan.mount_x_m) + c * f64::from(scan.mount_y_m),
+    ];
+    let step = f64::from(scan.angle_step_rad).abs();
+    let mut acc = Accumulator::default();
+    let mut previous: Option<([f64; 2], f64)> = None;
+    for i in 0..scan.len() {
+        let Some(range) = scan.valid_range_m(i) else {
+            // An invalid return ends nothing by itself, but a gap of
+            // several beams will show in the distance to the next point.
+            continue;
+        };
+        let range = f64::from(range);
+        let angle = pose.heading + f64::from(scan.angle_rad(i));
+        let p = [
+            origin[0] + range * angle.cos(),
+            origin[1] + range * angle.sin(),
+        ];
+        if let Some((q, q_range)) = previous {
+            let gap = (p[0] - q[0]).hypot(p[1] - q[1]);
+            if gap > breakpoint(config, q_range, step) {
+                acc.flush(config, origin, out);
+            }
+        }
+        acc.add(p, range);
+        previous = Some((p, range));
+    }
+    acc.flush(config, origin, out);
+}
+
+#[derive(Default)]
+struct Accumulator {
+    sum: [f64; 2],
+    n: usize,
+    first: [f64; 2],
+    last: [f64; 2],
+    nearest: ([f64; 2], f64),
+}
+
+impl Accumulator {
+    fn add(&mut self, p: [f64; 2], range: f64) {
+        if self.n == 0 {
+            self.first = p;
+            self.nearest = (p, range);
+        }
+        self.sum[0] += p[0];
+        self.sum[1] += p[1];
+        self.last = p;
+        if range < self.nearest.1 {
+            self.nearest = (p, range);
+        }
+        self.n += 1;
+    }
+
+    fn flush(&mut self, config: &SegmentConfig, origin: [f64; 2], out: &mut Vec<Cluster>) {
+        if self.n >= config.min_points {
+            let centroid = [self.sum[0] / self.n as f64, self.sum[1] / self.n as f64];
+            let extent = (self.last[0] - self.first[0]).hypot(self.last[1] - self.first[1]);
+            let (dx, dy) = (centroid[0] - origin[0], centroid[1] - origin[1]);
+            let d = dx.hypot(dy).max(1e-9);
+            let push = core::f64::consts::FRAC_PI_4 * extent / 2.0;
+            out.push(Cluster {
+                centroid,
+                center: [centroid[0] + dx / d * push, centroid[1] + dy / d * push],
+                edges: [self.first, self.last],
+                nearest: self.nearest.0,
+                extent_m: extent,
+                points: self.n,
+            });
+        }
+        *self = Self::default();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn breakpoints_grow_with_range_up_to_the_cap() {
+        let c = SegmentConfig::default();
+        let step = 0.25f64.to_radians();
+        // algorithms.md §3.1: 0.056 m at 1 m, 0.288 m at 10 m; capped at 0.4.
+        assert!((breakpoint(&c, 1.0, step) - 0.056).abs() < 0.002);
+        assert!((breakpoint(&c, 10.0, step) - 0.288).abs() < 0.003);
+        assert_eq!(breakpoint(&c, 20.0, step), 0.4);
+    }
+}

@@ -1,0 +1,370 @@
+//! Tracks: birth from unmatched clusters, gated global-nearest-neighbour
+//! association, M-of-N confirmation, coasting through short occlusions,
+//! deletion after a timeout, stable ids, and static/moving classification
+//! from the estimated speed and its uncertainty.
+use crate::assign::assign;
+use crate::kalman::{Kalman, KalmanConfig};
+use crate::segment::{Cluster, Pose, SegmentConfig, segment};
+use agv_shared::msg::{ScanFrame, TRACK_CAPACITY, Track, TrackClass, TrackList, TrackState};
+
+/// Tracker settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerConfig {
+    /// Segmentation.
+    pub segment: SegmentConfig,
+    /// Filters.
+    pub kalman: KalmanConfig,
+    /// Association gate, chi-square 2 dof (99 %: 9.21).
+    pub gate: f64,
+    /// Confirmed after `confirm_hits` hits in the last `confirm_window` scans.
+    pub confirm_hits: u32,
+    /// Window for confirmation, scans.
+    pub confirm_window: u32,
+    /// Deleted after this long without a hit, s: long enough to coast
+    /// through one person passing behind another.
+    pub delete_after_s: f64,
+    /// A track that missed the gate re-acquires a cluster this close, m.
+    pub reacquire_m: f64,
+    /// Clusters wider than this are static geometry (walls, boxes), m.
+    pub max_object_extent_m: f64,
+    /// Moving when the speed exceeds this and 3 sigma of its uncertainty, m/s.
+    pub moving_speed_mps: f64,
+    /// Static after this long confirmed and slow, s.
+    pub classify_after_s: f64,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self {
+            segment: SegmentConfig::default(),
+            kalman: KalmanConfig::default(),
+            gate: 9.21,
+            confirm_hits: 3,
+            confirm_window: 5,
+            delete_after_s: 3.0,
+            reacquire_m: 0.8,
+            max_object_extent_m: 1.2,
+            moving_speed_mps: 0.1,
+            classify_after_s: 0.5,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Live {
+    id: u32,
+    kf: Kalman,
+    born_s: f64,
+    last_hit_s: f64,
+    /// Hit history, newest in bit 0.
+    hits: u32,
+    confirmed: bool,
+    class: TrackClass,
+    cluster: Cluster,
+}
+
+/// The tracker.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    config: TrackerConfig,
+    tracks: Vec<Live>,
+    clusters: Vec<Cluster>,
+    next_id: u32,
+    last_s: Option<f64>,
+}
+
+impl Tracker {
+    /// An empty tracker.
+    pub fn new(config: TrackerConfig) -> Self {
+        Self {
+            config,
+            tracks: Vec::with_capacity(TRACK_CAPACITY * 2),
+            clusters: Vec::with_capacity(256),
+            next_id: 1,
+            last_s: None,
+        }
+    }
+
+    /// One scan taken from `pose` at `t_s` (seconds of the run's clock);
+    /// fills `out` (farthest dropped, and counted, beyond its capacity).
+    pub fn step(&mut self, scan: &ScanFrame, pose: Pose, t_s: f64, out: &mut TrackList) {
+        let cfg = self.config;
+        let dt = self.last_s.map_or(0.0, |last| (t_s - last).max(0.0));
+        self.last_s = Some(t_s);
+        segment(scan, pose, &cfg.segment, &mut self.clusters);
+        // Wide clusters are walls and boxes: static geometry for the
+        // planner's tangent bug, not objects to track.
+        self.clusters
+            .retain(|c| c.extent_m <= cfg.max_object_extent_m);
+
+        for t in &mut self.tracks {
+            t.kf.predict(dt, &cfg.kalman);
+            t.hits <<= 1;
+        }
+        let (rows, cols) = (self.tracks.len(), self.clusters.len());
+        let mut cost = Vec::with_capacity(rows * cols);
+        for t in &self.tracks {
+            for c in &self.clusters {
+                cost.push(t.kf.mahalanobis2(c.center, &cfg.kalman));
+            }
+        }
+        let matches = assign(&cost, rows, cols, cfg.gate);
+        let mut used = vec![false; cols];
+        for (t, m) in self.tracks.iter_mut().zip(&matches) {
+            if let Some(j) = *m {
+                used[j] = true;
+                let c = self.clusters[j];
+                t.kf.update(c.center, &cfg.kalman);
+                t.last_hit_s = t_s;
+                t.hits |= 1;
+                t.cluster = c;
+            }
+        }
+        // Second chance for tracks that missed: a track coming out of an
+        // occlusion (a person passing behind another) can reappear outside
+        // the tight gate; re-acquire it within a plain distance rather than
+        // give it a new id.
+        let lost: Vec<usize> = (0..rows).filter(|&i| matches[i].is_none()).collect();
+        let free: Vec<usize> = (0..cols).filter(|&j| !used[j]).collect();
+        if !lost.is_empty() && !free.is_empty() {
+            let mut distance = Vec::with_capacity(lost.len() * free.len());
+            for &i in &lost {
+                let p = self.tracks[i].kf.position();
+                for &j in &free {
+                    let c = self.clusters[j].center;
+                    distance.push((p[0] - c[0]).hypot(p[1] - c[1]));
+                }
+            }
+            let second = assign(&distance, lost.len(), free.len(), cfg.reacquire_m);
+            for (k, m) in second.into_iter().enumerate() {
+                if let Some(f) = m {
+                    let (i, j) = (lost[k], free[f]);
+                    used[j] = true;
+                    let c = self.clusters[j];
+                    let t = &mut self.tracks[i];
+                    t.kf.update(c.center, &cfg.kalman);
+                    t.last_hit_s = t_s;
+                    t.hits |= 1;
+                    t.cluster = c;
+                }
+            }
+        }
+        for (j, c) in self.clusters.iter().enumerate() {
+            if !used[j] {
+                self.tracks.push(Live {
+                    id: self.next_id,
+                    kf: Kalman::new(c.center, &cfg.kalman),
+                    born_s: t_s,
+                    last_hit_s: t_s,
+                    hits: 1,
+                    confirmed: false,
+                    class: TrackClass::Unknown,
+                    cluster: *c,
+                });
+                self.next_id = self.next_id.wrapping_add(1).max(1);
+            }
+        }
+        let window = (1u32 << cfg.confirm_window) - 1;
+        self.tracks
+            .retain(|t| t_s - t.last_hit_s <= cfg.delete_after_s);
+        for t in &mut self.tracks {
+            if !t.confirmed && (t.hits & window).count_ones() >= cfg.confirm_hits {
+                t.confirmed = true;
+            }
+            let (speed, sigma) = t.kf.speed_and_sigma();
+            if t.confirmed && t_s - t.born_s >= cfg.classify_after_s {
+                t.class = if speed > cfg.moving_speed_mps && speed > 3.0 * sigma {
+                    TrackClass::Moving
+                } else if speed < cfg.moving_speed_mps {
+                    TrackClass::Static
+                } else {
+                    t.class
+                };
+            }
+        }
+        self.fill(pose, t_s, out);
+    }
+
+    fn fill(&self, pose: Pose, t_s: f64, out: &mut TrackList) {
+        let mut order: Vec<(f64, usize)> = self
+            .tracks
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let p = t.kf.position();
+                ((p[0] - pose.x).hypot(p[1] - pose.y), i)
+            })
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let n = order.len().min(TRACK_CAPACITY);
+        out.count = n as u32;
+        out.overflow_dropped = (order.len() - n) as u32;
+        for (slot, &(_, i)) in out.tracks.iter_mut().zip(order.iter().take(n)) {
+            let t = &self.tracks[i];
+            let p = t.kf.position();
+            let v = t.kf.velocity();
+            let state = if !t.confirmed {
+                TrackState::Tentative
+            } else if t.last_hit_s < t_s {
+                TrackState::Coasting
+            } else {
+                TrackState::Confirmed
+            };
+            let mut covariance = [0f32; 16];
+            for (k, c) in covariance.iter_mut().enumerate() {
+                *c = t.kf.p[(k / 4, k % 4)] as f32;
+            }
+            let e = t.cluster.edges;
+            *slot = Track {
+                id: t.id,
+                state: state.into(),
+                class: t.class.into(),
+                position_m: [p[0] as f32, p[1] as f32],
+                velocity_mps: [v[0] as f32, v[1] as f32],
+                extent_m: [t.cluster.extent_m as f32, t.cluster.extent_m as f32],
+                covariance,
+                nearest_m: [t.cluster.nearest[0] as f32, t.cluster.nearest[1] as f32],
+                edges_m: [
+                    e[0][0] as f32,
+                    e[0][1] as f32,
+                    e[1][0] as f32,
+                    e[1][1] as f32,
+                ],
+                age_s: (t_s - t.born_s) as f32,
+                ..Track::default()
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use agv_shared::msg::BeamStatus;
+    use agv_sim::raycast::Geometry;
+    use agv_sim::scenario::Shape;
+
+    /// A 1081-beam scan ray-cast from a vehicle at the origin facing +x.
+    fn scan_of(shapes: &[([f64; 2], Shape)], noise: &mut agv_shared::noise::Noise) -> ScanFrame {
+        let g = Geometry {
+            shapes: shapes.to_vec(),
+            walls: None,
+        };
+        let mut s = ScanFrame {
+            start_angle_rad: -135f32.to_radians(),
+            angle_step_rad: 0.25f32.to_radians(),
+            count: 1081,
+            ..ScanFrame::default()
+        };
+        for i in 0..1081 {
+            match g
+                .cast([0.0, 0.0], f64::from(s.angle_rad(i)))
+                .filter(|r| *r < 20.0)
+            {
+                Some(r) => {
+                    s.ranges_m[i] = (r + noise.gaussian(0.01)) as f32;
+                    s.beam_status[i] = BeamStatus::Valid.into();
+                }
+                None => s.beam_status[i] = BeamStatus::NoEcho.into(),
+            }
+        }
+        s
+    }
+
+    fn person(p: [f64; 2]) -> ([f64; 2], Shape) {
+        (p, Shape::Disc { radius: 0.3 })
+    }
+
+    #[test]
+    fn a_walking_person_is_tracked_within_5_cm_and_5_cm_per_s() {
+        let mut noise = agv_shared::noise::Noise::new(3);
+        let mut sut = Tracker::new(TrackerConfig::default());
+        let mut out = TrackList::default();
+        let (mut pos_se, mut vel_se, mut n) = (0.0, 0.0, 0.0);
+        for k in 0..250 {
+            let t = f64::from(k) * 0.04;
+            // Across the path at 8 m, 0.3 m/s.
+            let truth = [8.0, -1.5 + 0.3 * t];
+            let scan = scan_of(&[person(truth)], &mut noise);
+            sut.step(&scan, Pose::default(), t, &mut out);
+            if t >= 1.0 {
+                assert_eq!(out.count, 1, "one track at t = {t}");
+                let tr = out.tracks[0];
+                pos_se += (f64::from(tr.position_m[0]) - truth[0]).powi(2)
+                    + (f64::from(tr.position_m[1]) - truth[1]).powi(2);
+                vel_se += (f64::from(tr.velocity_mps[0])).powi(2)
+                    + (f64::from(tr.velocity_mps[1]) - 0.3).powi(2);
+                n += 1.0;
+                assert_eq!(tr.class, u8::from(TrackClass::Moving), "t = {t}");
+            }
+        }
+        let (pos_rmse, vel_rmse) = ((pos_se / n).sqrt(), (vel_se / n).sqrt());
+        assert!(pos_rmse < 0.05, "position RMSE {pos_rmse}");
+        assert!(vel_rmse < 0.05, "velocity RMSE {vel_rmse}");
+    }
+
+    #[test]
+    fn two_people_crossing_keep_their_ids() {
+        let mut noise = agv_shared::noise::Noise::new(5);
+        let mut sut = Tracker::new(TrackerConfig::default());
+        let mut out = TrackList::default();
+        let mut ids: Option<(u32, u32)> = None;
+        for k in 0..300 {
+            let t = f64::from(k) * 0.04;
+            // One walks +y, one walks -y, passing 1.2 m apart in x at t = 6 s.
+            let a = [6.0, -1.8 + 0.3 * t];
+            let b = [7.2, 1.8 - 0.3 * t];
+            let scan = scan_of(&[person(a), person(b)], &mut noise);
+            sut.step(&scan, Pose::default(), t, &mut out);
+            if t < 1.0 {
+                continue;
+            }
+            let tracks = out.tracks();
+            let near = |p: [f64; 2]| {
+                tracks
+                    .iter()
+                    .min_by(|x, y| {
+                        let dx = f64::from(x.position_m[0]) - p[0];
+                        let dy = f64::from(x.position_m[1]) - p[1];
+                        let ex = f64::from(y.position_m[0]) - p[0];
+                        let ey = f64::from(y.position_m[1]) - p[1];
+                        dx.hypot(dy).total_cmp(&ex.hypot(ey))
+                    })
+                    .map(|x| x.id)
+            };
+            let now = (near(a).expect("a"), near(b).expect("b"));
+            match ids {
+                None => ids = Some(now),
+                Some(first) => assert_eq!(now, first, "identity switch at t = {t}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_small_static_box_is_static_and_nothing_is_tracked_where_there_is_nothing() {
+        let mut noise = agv_shared::noise::Noise::new(9);
+        let mut sut = Tracker::new(TrackerConfig::default());
+        let mut out = TrackList::default();
+        for k in 0..40 {
+            let scan = scan_of(
+                &[(
+                    [5.0, 2.0],
+                    Shape::Box {
+                        size: [0.5, 0.5],
+                        heading_rad: 0.3,
+                    },
+                )],
+                &mut noise,
+            );
+            sut.step(&scan, Pose::default(), f64::from(k) * 0.04, &mut out);
+        }
+        assert_eq!(out.count, 1);
+        assert_eq!(out.tracks[0].class, u8::from(TrackClass::Static));
+        let mut empty = Tracker::new(TrackerConfig::default());
+        for k in 0..40 {
+            let scan = scan_of(&[], &mut noise);
+            empty.step(&scan, Pose::default(), f64::from(k) * 0.04, &mut out);
+        }
+        assert_eq!(out.count, 0);
+    }
+}

@@ -119,6 +119,9 @@ pub enum RunService {
     /// An LMS-151 on loopback TCP, speaking CoLa-A as the device does, with
     /// a synthetic scene until the simulated world feeds it.
     Lms151Emulator(Lms151EmulatorArgs),
+    /// The tracker: clusters every scan, tracks obstacles with Kalman
+    /// filters, publishes the track list.
+    Tracker(TrackerArgs),
     /// The simulated world of a scenario: it moves the obstacles on the
     /// run's clock and serves an LMS-151 (TCP) and a NAV-200 (pty) that see
     /// it from the plant's true pose.
@@ -129,6 +132,14 @@ pub enum RunService {
     /// A NAV-200 on a pseudo-terminal, locating itself from reflector
     /// bearings around the simulated plant's true pose.
     Nav200Emulator(Nav200EmulatorArgs),
+}
+
+/// `agv run tracker`.
+#[derive(Debug, Clone, Args)]
+pub struct TrackerArgs {
+    /// A fused pose farther than this from a scan's stamp is not used, ms.
+    #[arg(long, default_value_t = 100)]
+    pub pose_tolerance_ms: u64,
 }
 
 /// `agv run world`.

@@ -3,7 +3,7 @@ use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
 use agv::services::{
     drive, lms151, lms151_emulator, nav200, nav200_emulator, plant, scan_pattern, sim_clock,
-    wheels, world,
+    tracker, wheels, world,
 };
 use agv::{profile, tools};
 use clap::Parser;
@@ -26,6 +26,7 @@ fn main() -> ExitCode {
             RunService::Lms151Emulator(args) => lms151_emulator::run(&args),
             RunService::Nav200(args) => nav200::run(&cli.common, &args),
             RunService::World(args) => world::run(&cli.common, &args),
+            RunService::Tracker(args) => tracker::run(&cli.common, &args),
             RunService::Nav200Emulator(args) => nav200_emulator::run(&cli.common, &args),
         },
         Command::Topics(args) => tools::topics::run(&cli.common, &args),

@@ -14,6 +14,8 @@ mod lms151;
 mod nav200;
 /// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.
 mod tools;
+/// The tracker at the end of the whole sensor chain, scored by the world.
+mod tracker;
 /// The wheel loop as a process with the plant: safe stops.
 mod wheels;
 /// Plant, world and both sensor drivers: what the drivers see is the world.

@@ -7,5 +7,6 @@ pub mod nav200_emulator;
 pub mod plant;
 pub mod scan_pattern;
 pub mod sim_clock;
+pub mod tracker;
 pub mod wheels;
 pub mod world;

@@ -22,6 +22,7 @@ use agv_shared::transport::Subscriber;
 use agv_sim::Scenario;
 use agv_sim::judge::{Judge, Report};
 use agv_sim::sensors::{ScannerMount, scan_ranges_mm};
+use agv_sim::tracking::TrackingScore;
 use anyhow::Context as _;
 use core::time::Duration;
 use std::net::TcpListener;
@@ -84,6 +85,9 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         .map_err(exit::config)?;
     let ctx = Context::open(common, "world")?;
     let truth = Subscriber::new(&ctx.node, &topics::POSE_TRUE).map_err(exit::runtime)?;
+    let tracks = Subscriber::new(&ctx.node, &topics::TRACKS).map_err(exit::runtime)?;
+    let mut score = TrackingScore::default();
+    let mut tracks_seen = false;
     let mut heartbeat = HeartbeatSender::new(&ctx.node, "world").map_err(exit::runtime)?;
     let start = Snapshot {
         pose: (
@@ -176,6 +180,21 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         }
         if let Some(p) = pose {
             judge.observe(t_s, p.x_m, p.y_m, p.heading_rad, p.v_mps, p.omega_radps);
+        }
+        tracks
+            .drain(|list| {
+                tracks_seen = true;
+                let at = match common.clock {
+                    ClockKind::Sim => list.header.stamp_ns as f64 * 1e-9,
+                    ClockKind::Wall => agv_shared::clock::Stamp(list.header.stamp_ns)
+                        .since(t0)
+                        .as_secs_f64(),
+                };
+                score.observe(&scenario.obstacles, list, at);
+            })
+            .map_err(exit::runtime)?;
+        if tracks_seen {
+            judge.set_tracking(score.report());
         }
         if judge.finished() && !written {
             written = true;

@@ -44,6 +44,9 @@ pub struct Report {
     pub wall_time_s: f64,
     /// [t, x, y, heading, v, omega] at 10 Hz.
     pub trajectory: Vec<[f64; 6]>,
+    /// Tracker accuracy against the truth, when tracks were seen.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<crate::tracking::TrackingReport>,
 }
 
 /// Watches a run.
@@ -147,6 +150,7 @@ impl Judge {
                 sim_time_s: 0.0,
                 wall_time_s: 0.0,
                 trajectory: Vec::new(),
+                tracking: None,
             },
             scenario: scenario.clone(),
             last: None,
@@ -228,6 +232,11 @@ impl Judge {
             r.trajectory.push([t_s, x, y, heading, v, omega]);
             self.next_sample_s = t_s + 1.0 / TRAJECTORY_HZ;
         }
+    }
+
+    /// Sets the tracking metrics for the report.
+    pub fn set_tracking(&mut self, tracking: crate::tracking::TrackingReport) {
+        self.report.tracking = Some(tracking);
     }
 
     /// Whether the run is over: goal reached or time limit passed.

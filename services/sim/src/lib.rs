@@ -7,5 +7,6 @@ pub mod judge;
 pub mod raycast;
 pub mod scenario;
 pub mod sensors;
+pub mod tracking;
 
 pub use scenario::{Motion, Obstacle, Scenario, ScenarioError, Shape};

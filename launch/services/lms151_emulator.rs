@@ -21,6 +21,8 @@ pub fn run(args: &Lms151EmulatorArgs) -> Outcome {
     let range_mm = (args.uniform_range * 1000.0).round().clamp(16.0, 65_535.0) as u16;
     tracing::info!(listen = %args.listen, range_mm, "LMS-151 emulator listening");
     let mut device = Device::default();
+    let started = std::time::Instant::now();
+    let clock = move || started.elapsed();
     serve(
         &listener,
         &mut device,
@@ -29,6 +31,7 @@ pub fn run(args: &Lms151EmulatorArgs) -> Outcome {
             garbage_every: args.garbage_every,
         },
         &stop,
+        &clock,
     )
     .map_err(exit::runtime)
 }

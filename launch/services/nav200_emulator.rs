@@ -54,6 +54,8 @@ pub fn run(common: &Common, args: &Nav200EmulatorArgs) -> Outcome {
     let reflectors = args.reflectors.clone().unwrap_or_else(default_reflectors);
     let mut device = Device::new(&reflectors, args.bearing_noise_deg.to_radians(), args.seed);
     let stop = AtomicBool::new(false);
+    let started = std::time::Instant::now();
+    let clock = move || started.elapsed();
     serve(
         &mut pty,
         &mut device,
@@ -68,6 +70,7 @@ pub fn run(common: &Common, args: &Nav200EmulatorArgs) -> Outcome {
             garbage_every: args.garbage_every,
         },
         &stop,
+        &clock,
         |replies| {
             let _ = heartbeat.beat(ctx.clock.now(), ServiceState::Running, replies, 0);
             if ctx.node.wait(Duration::ZERO).is_err() {

@@ -118,14 +118,19 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
             noise: Noise::new(scenario.seed),
         };
         let stop = Arc::clone(&stop);
+        let time = Arc::clone(&shared);
         std::thread::spawn(move || {
             let mut device = LmsDevice::default();
+            // The device runs on the scenario's time: 25 Hz of simulated
+            // time at any time-scale.
+            let clock = move || Duration::from_secs_f64(read(&time).t_s.max(0.0));
             agv_lms151::emulator::serve(
                 &listener,
                 &mut device,
                 &mut source,
                 LmsFaults::default(),
                 &stop,
+                &clock,
             )
         })
     };
@@ -142,12 +147,14 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         let stop = Arc::clone(&stop);
         std::thread::spawn(move || {
             let mut device = NavDevice::new(&reflectors, bearing_sigma, seed);
+            let clock = || Duration::from_secs_f64(read(&shared).t_s.max(0.0));
             agv_nav200::emulator::serve(
                 &mut pty,
                 &mut device,
                 || read(&shared).pose,
                 NavFaults::default(),
                 &stop,
+                &clock,
                 |_| {},
             )
         })
@@ -164,7 +171,8 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let wall_start = std::time::Instant::now();
     let t0 = ctx.clock.now();
     let mut updates = 0u64;
-    while ctx.node.wait(Duration::from_millis(5)).is_ok() {
+    // 1 ms: the emulators pace on this time, so its step is their jitter.
+    while ctx.node.wait(Duration::from_millis(1)).is_ok() {
         let now = ctx.clock.now();
         let t_s = match common.clock {
             ClockKind::Sim => now.secs_f64(),

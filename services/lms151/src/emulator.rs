@@ -3,7 +3,10 @@
 //! pairs an LMS1xx accepts), output range, data content, start/stop
 //! measurement, status, `Run`, polled and streamed LMDscandata, and `sFA`
 //! for what it does not accept. The ranges come from a [`ScanSource`]: a
-//! synthetic one here, the simulated world's raycast later.
+//! synthetic one here, the simulated world's raycast later. Time comes
+//! from a [`RunClock`]: wall time standing alone, the simulation's time in
+//! the world, so the device scans at 25 Hz of *simulated* time whatever
+//! the time-scale.
 use crate::command::{CLIENT_PASSWORD, SERVICE_PASSWORD, Telegram, error_reply, sopas_error};
 use crate::framing::{Framer, frame};
 use crate::scandata::{Channel, ScanData};
@@ -11,12 +14,15 @@ use crate::values::{hex, hex_i32};
 use std::io::{ErrorKind, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// First beam of the LMS1xx, 1/10000 deg (LMS frame).
 pub const START_ANGLE: i32 = -450_000;
 /// Last beam, 1/10000 deg.
 pub const STOP_ANGLE: i32 = 2_250_000;
+
+/// The run's time since the emulator started.
+pub type RunClock<'a> = &'a (dyn Fn() -> Duration + Send + Sync);
 
 /// Distances for one scan.
 pub trait ScanSource: Send {
@@ -54,7 +60,6 @@ pub struct Device {
     measuring: bool,
     telegram_counter: u16,
     scan_counter: u16,
-    started: Instant,
 }
 
 impl Default for Device {
@@ -66,7 +71,6 @@ impl Default for Device {
             measuring: false,
             telegram_counter: 0,
             scan_counter: 0,
-            started: Instant::now(),
         }
     }
 }
@@ -91,8 +95,9 @@ impl Device {
         Duration::from_secs_f64(100.0 / f64::from(self.frequency))
     }
 
-    /// The next scan telegram from `source`.
-    pub fn scan(&mut self, source: &mut dyn ScanSource, streamed: bool) -> String {
+    /// The next scan telegram from `source`, transmitted at `now` (the
+    /// device's microsecond clock, which wraps after about 71 minutes).
+    pub fn scan(&mut self, source: &mut dyn ScanSource, streamed: bool, now: Duration) -> String {
         let n = self.beams();
         let mut ranges = vec![0u16; n];
         source.fill(
@@ -103,8 +108,7 @@ impl Device {
         );
         self.telegram_counter = self.telegram_counter.wrapping_add(1);
         self.scan_counter = self.scan_counter.wrapping_add(1);
-        // The device's microsecond clock wraps after about 71 minutes.
-        let now_us = self.started.elapsed().as_micros() as u32;
+        let now_us = now.as_micros() as u32;
         let scan_us = (1e8 / f64::from(self.frequency) * 0.75) as u32;
         ScanData {
             streamed,
@@ -146,6 +150,7 @@ impl Device {
         session: &mut Session,
         payload: &[u8],
         source: &mut dyn ScanSource,
+        now: Duration,
     ) -> Option<String> {
         let Ok(t) = Telegram::split(payload) else {
             return Some(error_reply(sopas_error::COLA_A_INVALID_CHARACTER));
@@ -231,7 +236,7 @@ impl Device {
             ("sRN", "DeviceIdent") => "sRA DeviceIdent 7 LMS151 8 V1.80.1".into(),
             ("sRN", "SerialNumber") => format!("sRA SerialNumber 8 {:08}", self.serial),
             ("sRN", "FirmwareVersion") => "sRA FirmwareVersion 8 V1.80.1".into(),
-            ("sRN", "LMDscandata") => self.scan(source, false),
+            ("sRN", "LMDscandata") => self.scan(source, false, now),
             ("sEN", "LMDscandata") => match p.uint(1) {
                 Ok(on) => {
                     session.streaming = on == 1;
@@ -260,13 +265,14 @@ pub fn serve(
     source: &mut dyn ScanSource,
     faults: Faults,
     stop: &AtomicBool,
+    clock: RunClock<'_>,
 ) -> std::io::Result<()> {
     listener.set_nonblocking(true)?;
     while !stop.load(Ordering::Relaxed) {
         match listener.accept() {
             Ok((stream, peer)) => {
                 tracing::info!(%peer, "client connected");
-                if let Err(e) = session(stream, device, source, faults, stop) {
+                if let Err(e) = session(stream, device, source, faults, stop, clock) {
                     tracing::info!(%peer, "client gone: {e}");
                 }
             }
@@ -285,6 +291,7 @@ fn session(
     source: &mut dyn ScanSource,
     faults: Faults,
     stop: &AtomicBool,
+    clock: RunClock<'_>,
 ) -> std::io::Result<()> {
     stream.set_nonblocking(false)?;
     stream.set_read_timeout(Some(Duration::from_millis(2)))?;
@@ -292,15 +299,16 @@ fn session(
     let mut framer = Framer::new();
     let mut session = Session::default();
     let mut buf = [0u8; 4096];
-    let mut next_scan = Instant::now();
+    let mut next_scan = clock();
     let mut streamed = 0u64;
     while !stop.load(Ordering::Relaxed) {
         match stream.read(&mut buf) {
             Ok(0) => return Ok(()),
             Ok(n) => {
                 let mut replies = Vec::new();
+                let now = clock();
                 framer.push(&buf[..n], |payload| {
-                    if let Some(r) = device.respond(&mut session, payload, source) {
+                    if let Some(r) = device.respond(&mut session, payload, source, now) {
                         replies.push(r);
                     }
                 });
@@ -311,7 +319,7 @@ fn session(
             Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {}
             Err(e) => return Err(e),
         }
-        let now = Instant::now();
+        let now = clock();
         if session.streaming && device.measuring && now >= next_scan {
             streamed += 1;
             if faults
@@ -320,7 +328,7 @@ fn session(
             {
                 stream.write_all(b"\x00\xffgarbage\x02sSN LMDscandata 1 1 trunc")?;
             }
-            let scan = device.scan(source, true);
+            let scan = device.scan(source, true, now);
             stream.write_all(&frame(&scan))?;
             next_scan += device.period();
             if next_scan < now {
@@ -337,7 +345,12 @@ mod tests {
 
     fn ask(device: &mut Device, session: &mut Session, request: &str) -> String {
         device
-            .respond(session, request.as_bytes(), &mut UniformSource(5000))
+            .respond(
+                session,
+                request.as_bytes(),
+                &mut UniformSource(5000),
+                Duration::ZERO,
+            )
             .expect("a reply")
     }
 

@@ -20,18 +20,19 @@ pub struct Faults {
 }
 
 /// Serves `device` on `pty` until `stop`; `truth` gives (x m, y m,
-/// heading rad) when a position is measured; `on_idle` runs at least every
-/// 50 ms. Returns the number of replies sent.
+/// heading rad) when a position is measured; `clock` is the run's time
+/// since start (the measurement cycle is 125 ms of it, simulated or not);
+/// `on_idle` runs at least every 50 ms. Returns the number of replies sent.
 pub fn serve(
     pty: &mut Pty,
     device: &mut Device,
     mut truth: impl FnMut() -> (f64, f64, f64),
     faults: Faults,
     stop: &AtomicBool,
+    clock: &dyn Fn() -> Duration,
     mut on_idle: impl FnMut(u64),
 ) -> std::io::Result<u64> {
     let mut framer = Framer::new();
-    let started = Instant::now();
     let mut replies = 0u64;
     let mut buf = [0u8; 512];
     while !stop.load(Ordering::Relaxed) {
@@ -53,9 +54,12 @@ pub fn serve(
         for request in requests {
             if request.mode == b'P' && matches!(request.function, b'P' | b'V' | b'v' | b'w') {
                 // Answer at the end of the current measurement cycle.
-                let cycles = started.elapsed().as_nanos() / CYCLE.as_nanos() + 1;
-                let due = started + CYCLE * cycles as u32;
-                std::thread::sleep(due.saturating_duration_since(Instant::now()));
+                let cycles = clock().as_nanos() / CYCLE.as_nanos() + 1;
+                let due = CYCLE * cycles as u32;
+                let give_up = Instant::now() + Duration::from_secs(2);
+                while clock() < due && !stop.load(Ordering::Relaxed) && Instant::now() < give_up {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
             }
             let reply = device.respond(&request, truth());
             replies += 1;

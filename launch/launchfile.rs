@@ -1,0 +1,346 @@
+//! Launch files (TOML, in `launch/`): which services run, with which
+//! arguments, in which order, and how each is supervised. Read strictly and
+//! checked whole before anything starts: a bad file is rejected naming the
+//! file, the key and the reason.
+use crate::supervise::{RestartPolicy, RestartRules};
+use agv_shared::params::locate_toml_error;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// A launch file that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {key}: {reason}")]
+pub struct LaunchError {
+    /// The file.
+    pub file: PathBuf,
+    /// The key (`service[2].after`).
+    pub key: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLaunch {
+    #[serde(default)]
+    launch: RawSystem,
+    #[serde(default)]
+    service: Vec<RawService>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct RawSystem {
+    clock: String,
+    time_scale: f64,
+    scenario: Option<String>,
+    shutdown_timeout_ms: u64,
+}
+
+impl Default for RawSystem {
+    fn default() -> Self {
+        Self {
+            clock: "wall".into(),
+            time_scale: 1.0,
+            scenario: None,
+            shutdown_timeout_ms: 3000,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawService {
+    name: String,
+    run: Vec<String>,
+    #[serde(default)]
+    after: Vec<String>,
+    #[serde(default = "default_restart")]
+    restart: RestartPolicy,
+    #[serde(default = "default_backoff")]
+    backoff_ms: u64,
+    #[serde(default = "default_backoff_max")]
+    backoff_max_ms: u64,
+    #[serde(default = "default_max_restarts")]
+    max_restarts: usize,
+    #[serde(default = "default_window")]
+    restart_window_s: f64,
+    #[serde(default = "default_heartbeat")]
+    heartbeat_timeout_ms: u64,
+    #[serde(default = "yes")]
+    critical: bool,
+    rt_priority: Option<u8>,
+    cpu: Option<usize>,
+}
+
+fn default_restart() -> RestartPolicy {
+    RestartPolicy::OnFailure
+}
+fn default_backoff() -> u64 {
+    50
+}
+fn default_backoff_max() -> u64 {
+    2000
+}
+fn default_max_restarts() -> usize {
+    5
+}
+fn default_window() -> f64 {
+    30.0
+}
+fn default_heartbeat() -> u64 {
+    500
+}
+fn yes() -> bool {
+    true
+}
+
+/// One supervised service.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServiceSpec {
+    /// Its name (also its heartbeat name).
+    pub name: String,
+    /// Arguments after `agv run`.
+    pub run: Vec<String>,
+    /// Services that must be up (first heartbeat) before it starts.
+    pub after: Vec<String>,
+    /// Restart settings.
+    pub restart: RestartRules,
+    /// No heartbeat for this long means hung.
+    pub heartbeat_timeout: Duration,
+    /// A critical service that gives up brings the system down.
+    pub critical: bool,
+    /// SCHED_FIFO priority, for the wheel loop.
+    pub rt_priority: Option<u8>,
+    /// CPU to pin to.
+    pub cpu: Option<usize>,
+}
+
+/// A whole launch file, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaunchSpec {
+    /// `wall` or `sim`.
+    pub clock: String,
+    /// Simulated seconds per wall second.
+    pub time_scale: f64,
+    /// Scenario file, for simulation.
+    pub scenario: Option<String>,
+    /// How long a service gets between SIGTERM and SIGKILL.
+    pub shutdown_timeout: Duration,
+    /// Services in start order (dependencies first).
+    pub services: Vec<ServiceSpec>,
+}
+
+impl LaunchSpec {
+    /// Reads and checks `path`.
+    pub fn load(path: &Path) -> Result<Self, LaunchError> {
+        let text = std::fs::read_to_string(path).map_err(|e| LaunchError {
+            file: path.to_owned(),
+            key: "<file>".into(),
+            reason: e.to_string(),
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parses and checks `text`.
+    pub fn from_toml(text: &str, file: &Path) -> Result<Self, LaunchError> {
+        let fail = |key: String, reason: String| LaunchError {
+            file: file.to_owned(),
+            key,
+            reason,
+        };
+        let raw: RawLaunch = toml::from_str(text).map_err(|e| {
+            let (key, reason) = locate_toml_error(text, &e);
+            fail(key, reason)
+        })?;
+        if raw.launch.clock != "wall" && raw.launch.clock != "sim" {
+            return Err(fail(
+                "launch.clock".into(),
+                format!("{:?} is not \"wall\" or \"sim\"", raw.launch.clock),
+            ));
+        }
+        if !(raw.launch.time_scale.is_finite() && raw.launch.time_scale > 0.0) {
+            return Err(fail(
+                "launch.time_scale".into(),
+                format!("must be positive, got {}", raw.launch.time_scale),
+            ));
+        }
+        if raw.service.is_empty() {
+            return Err(fail("service".into(), "no [[service]] to run".into()));
+        }
+        let names: Vec<&str> = raw.service.iter().map(|s| s.name.as_str()).collect();
+        let mut services = Vec::with_capacity(raw.service.len());
+        for (i, s) in raw.service.iter().enumerate() {
+            let key = |k: &str| format!("service[{i}].{k}");
+            let valid_name = !s.name.is_empty()
+                && s.name.len() <= agv_shared::msg::HEARTBEAT_NAME_CAPACITY
+                && s.name
+                    .bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_');
+            if !valid_name {
+                return Err(fail(
+                    key("name"),
+                    format!("{:?}: use letters, digits, '-', '_' (at most 32)", s.name),
+                ));
+            }
+            if names[..i].contains(&s.name.as_str()) {
+                return Err(fail(key("name"), format!("{:?} is defined twice", s.name)));
+            }
+            if s.run.is_empty() {
+                return Err(fail(
+                    key("run"),
+                    "the arguments after `agv run`, e.g. [\"wheels\"]".into(),
+                ));
+            }
+            for dep in &s.after {
+                if !names.contains(&dep.as_str()) {
+                    return Err(fail(
+                        key("after"),
+                        format!("{dep:?} is not a service in this file"),
+                    ));
+                }
+                if dep == &s.name {
+                    return Err(fail(
+                        key("after"),
+                        "a service cannot wait for itself".into(),
+                    ));
+                }
+            }
+            if s.backoff_ms == 0 || s.backoff_max_ms < s.backoff_ms {
+                return Err(fail(
+                    key("backoff_max_ms"),
+                    format!(
+                        "need 0 < backoff_ms ({}) <= backoff_max_ms ({})",
+                        s.backoff_ms, s.backoff_max_ms
+                    ),
+                ));
+            }
+            if !(s.restart_window_s.is_finite() && s.restart_window_s > 0.0) {
+                return Err(fail(
+                    key("restart_window_s"),
+                    format!("must be positive, got {}", s.restart_window_s),
+                ));
+            }
+            if s.heartbeat_timeout_ms < 100 {
+                return Err(fail(
+                    key("heartbeat_timeout_ms"),
+                    format!(
+                        "{} ms is shorter than the 100 ms heartbeat period",
+                        s.heartbeat_timeout_ms
+                    ),
+                ));
+            }
+            if let Some(p) = s.rt_priority
+                && !(1..=99).contains(&p)
+            {
+                return Err(fail(
+                    key("rt_priority"),
+                    format!("{p} is not a SCHED_FIFO priority (1-99)"),
+                ));
+            }
+            services.push(ServiceSpec {
+                name: s.name.clone(),
+                run: s.run.clone(),
+                after: s.after.clone(),
+                restart: RestartRules {
+                    policy: s.restart,
+                    backoff: Duration::from_millis(s.backoff_ms),
+                    backoff_max: Duration::from_millis(s.backoff_max_ms),
+                    max_restarts: s.max_restarts,
+                    window: Duration::from_secs_f64(s.restart_window_s),
+                },
+                heartbeat_timeout: Duration::from_millis(s.heartbeat_timeout_ms),
+                critical: s.critical,
+                rt_priority: s.rt_priority,
+                cpu: s.cpu,
+            });
+        }
+        let services = start_order(services).map_err(|cycle| {
+            fail(
+                "service".into(),
+                format!("the `after` dependencies form a cycle through {cycle:?}"),
+            )
+        })?;
+        Ok(Self {
+            clock: raw.launch.clock,
+            time_scale: raw.launch.time_scale,
+            scenario: raw.launch.scenario,
+            shutdown_timeout: Duration::from_millis(raw.launch.shutdown_timeout_ms),
+            services,
+        })
+    }
+}
+
+/// Dependencies first, otherwise file order; the name in a cycle on error.
+fn start_order(mut pending: Vec<ServiceSpec>) -> Result<Vec<ServiceSpec>, String> {
+    let mut ordered: Vec<ServiceSpec> = Vec::with_capacity(pending.len());
+    while !pending.is_empty() {
+        let ready = pending
+            .iter()
+            .position(|s| s.after.iter().all(|d| ordered.iter().any(|o| &o.name == d)));
+        match ready {
+            Some(i) => ordered.push(pending.remove(i)),
+            None => return Err(pending[0].name.clone()),
+        }
+    }
+    Ok(ordered)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<LaunchSpec, LaunchError> {
+        LaunchSpec::from_toml(text, Path::new("l.toml"))
+    }
+
+    #[test]
+    fn the_shipped_launch_files_parse() {
+        for name in ["sim.toml", "vehicle.toml"] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("launch")
+                .join(name);
+            let spec = LaunchSpec::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(spec.services.iter().any(|s| s.name == "wheels"), "{name}");
+            let wheels = spec.services.iter().position(|s| s.name == "wheels");
+            let plant_or_none = spec.services.iter().position(|s| s.name == "plant");
+            if let (Some(w), Some(p)) = (wheels, plant_or_none) {
+                assert!(p < w, "plant starts before wheels");
+            }
+        }
+    }
+
+    #[test]
+    fn dependencies_order_the_start_and_cycles_are_refused() {
+        let spec = parse("[[service]]\nname = \"b\"\nrun = [\"b\"]\nafter = [\"a\"]\n[[service]]\nname = \"a\"\nrun = [\"a\"]\n").expect("ok");
+        let order: Vec<&str> = spec.services.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(order, ["a", "b"]);
+        let e = parse("[[service]]\nname = \"a\"\nrun = [\"a\"]\nafter = [\"b\"]\n[[service]]\nname = \"b\"\nrun = [\"b\"]\nafter = [\"a\"]\n").expect_err("cycle");
+        assert!(e.reason.contains("cycle"), "{e}");
+    }
+
+    #[test]
+    fn mistakes_name_the_key() {
+        let e = parse("[[service]]\nname = \"a\"\nrun = [\"a\"]\nrestrat = \"always\"\n")
+            .expect_err("typo");
+        assert_eq!(e.key, "service[0].restrat");
+        let e = parse("[[service]]\nname = \"a\"\nrun = [\"a\"]\nrestart = \"sometimes\"\n")
+            .expect_err("policy");
+        assert!(e.reason.contains("unknown variant"), "{e}");
+        let e = parse("[[service]]\nname = \"a\"\nrun = [\"a\"]\nafter = [\"ghost\"]\n")
+            .expect_err("dep");
+        assert_eq!(e.key, "service[0].after");
+        let e = parse(
+            "[[service]]\nname = \"a\"\nrun = [\"a\"]\n[[service]]\nname = \"a\"\nrun = [\"b\"]\n",
+        )
+        .expect_err("twice");
+        assert_eq!(e.key, "service[1].name");
+        let e = parse("[launch]\nclock = \"moon\"\n[[service]]\nname = \"a\"\nrun = [\"a\"]\n")
+            .expect_err("clock");
+        assert_eq!(e.key, "launch.clock");
+        let e = parse("[[service]]\nname = \"w\"\nrun = [\"wheels\"]\nrt_priority = 120\n")
+            .expect_err("prio");
+        assert_eq!(e.key, "service[0].rt_priority");
+    }
+}

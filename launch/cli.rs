@@ -70,6 +70,8 @@ pub enum Command {
     Hz(HzArgs),
     /// Remove the domain's shared memory and directories completely.
     Clean(CleanArgs),
+    /// Run and supervise every service of a launch file.
+    Launch(LaunchArgs),
     /// Check a scenario file (format v1) and summarise it.
     Scenario {
         /// The scenario file.
@@ -273,6 +275,14 @@ pub struct ScanPatternArgs {
     /// (an object that close all around; for protective-field checks).
     #[arg(long, value_parser = positive_f64)]
     pub uniform_range: Option<f64>,
+}
+
+/// `agv launch`.
+#[derive(Debug, Clone, Args)]
+pub struct LaunchArgs {
+    /// The launch file.
+    #[arg(default_value = "launch/sim.toml")]
+    pub file: std::path::PathBuf,
 }
 
 /// `agv run wheels`.

@@ -35,6 +35,7 @@ fn main() -> ExitCode {
         Command::Clean(args) => tools::clean::run(&cli.common, &args),
         Command::Profile(args) => profile::run(&args),
         Command::Drive(args) => drive::run(&cli.common, &args),
+        Command::Launch(args) => agv::launcher::run(&cli.common, &args),
         Command::Scenario { file } => tools::scenario::run(&file),
     };
     match outcome {

@@ -8,6 +8,8 @@ mod util;
 /// Scan samples between processes: every field intact, publisher crash and
 /// takeover, no leftovers.
 mod ipc;
+/// The launcher: restarts, hang detection, escalation.
+mod launcher;
 /// The LMS-151 driver against its emulator over real TCP.
 mod lms151;
 /// The NAV-200 driver against its emulator over a pseudo-terminal.

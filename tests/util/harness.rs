@@ -133,6 +133,28 @@ impl TestDomain {
         }
     }
 
+    /// Waits (bounded) for a child started with `spawn` to exit by itself.
+    pub fn signal_and_reap_after_exit(&mut self, pid: u32) -> ExitStatus {
+        let index = self
+            .children
+            .iter()
+            .position(|c| c.id() == pid)
+            .expect("a child of this domain");
+        let mut child = self.children.remove(index);
+        let deadline = Instant::now() + WATCHDOG;
+        loop {
+            if let Some(status) = child.try_wait().expect("wait") {
+                return status;
+            }
+            if Instant::now() > deadline {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("pid {pid} did not exit within {WATCHDOG:?}");
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
     /// Everything of this domain in /dev/shm and the runtime directory.
     pub fn leftovers(&self) -> Vec<PathBuf> {
         self.domain.leftovers()

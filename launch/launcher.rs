@@ -1,0 +1,283 @@
+//! `agv launch FILE`: runs every service of a launch file as its own
+//! process and keeps them running.
+//!
+//! * Start: in dependency order; a service is up when its first heartbeat
+//!   arrives, and its dependants start after that.
+//! * Death: every 5 ms the launcher reaps its children (`try_wait`); a dead
+//!   child's iceoryx2 resources are cleaned before anything else, then its
+//!   restart policy decides (`supervise.rs`): restart after a back-off,
+//!   leave it, or escalate.
+//! * Hangs: a service whose heartbeat is older than its deadline (a
+//!   SIGSTOPped one, say) is SIGKILLed as a group and handled as a death.
+//! * Escalation (a critical service over its intensity limit) and SIGINT /
+//!   SIGTERM both lead to the shutdown ladder: command a stop, wait
+//!   (bounded) for the wheels to stand still, SIGTERM the services in
+//!   reverse start order, SIGKILL what is left after the timeout, remove
+//!   the domain's shared memory.
+use crate::cli::{Common, LaunchArgs};
+use crate::exit::{self, Failure, Outcome};
+use crate::launchfile::{LaunchSpec, ServiceSpec};
+use crate::spawn::{signal_group, spawn};
+use crate::supervise::{Decision, RestartTracker, Stopped};
+use agv_shared::clock::{Clock, MonotonicClock, Stamp};
+use agv_shared::domain::Domain;
+use agv_shared::msg::{DriveCommand, DriveMode, Heartbeat};
+use agv_shared::topics;
+use agv_shared::transport::{Publisher, Subscriber, cleanup_dead_nodes};
+use std::process::Child;
+use std::time::{Duration, Instant};
+
+/// Supervision tick.
+const TICK: Duration = Duration::from_millis(5);
+/// A service running this long counts as healthy again (back-off resets).
+const HEALTHY_AFTER: Duration = Duration::from_secs(10);
+/// Wheel speed below which the vehicle counts as stopped, rad/s.
+const STANDSTILL_RADPS: f32 = 0.05;
+
+#[derive(Debug)]
+enum Phase {
+    /// Waiting for dependencies or a back-off to pass.
+    Waiting { not_before: Instant },
+    /// Running, not yet heard from.
+    Starting { child: Child, since: Instant },
+    /// Running and beating.
+    Up {
+        child: Child,
+        since: Instant,
+        last_beat: Instant,
+    },
+    /// Stopped for good (its policy said so).
+    Done,
+}
+
+struct Supervised {
+    spec: ServiceSpec,
+    phase: Phase,
+    tracker: RestartTracker,
+    restarts: u32,
+}
+
+/// Runs the launch file until SIGINT/SIGTERM or an escalation.
+pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
+    let spec = LaunchSpec::load(&args.file).map_err(exit::config)?;
+    let domain = Domain::new(&common.domain).map_err(exit::config)?;
+    let node = domain.node("launcher").map_err(exit::runtime)?;
+    let heartbeats = Subscriber::new(&node, &topics::HEARTBEAT).map_err(exit::runtime)?;
+    let mut stop = Publisher::new(&node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
+    let wheels = Subscriber::new(&node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
+    let mut services: Vec<Supervised> = spec
+        .services
+        .iter()
+        .map(|s| Supervised {
+            spec: s.clone(),
+            phase: Phase::Waiting {
+                not_before: Instant::now(),
+            },
+            tracker: RestartTracker::new(s.restart),
+            restarts: 0,
+        })
+        .collect();
+    tracing::info!(file = %args.file.display(), domain = domain.name(), services = services.len(), "launching");
+    let started = Instant::now();
+    let mut escalated: Option<String> = None;
+
+    while node.wait(TICK).is_ok() {
+        let now = Instant::now();
+        let mut beats: Vec<String> = Vec::new();
+        heartbeats
+            .drain(|b: &Heartbeat| beats.push(b.service_name()))
+            .map_err(exit::runtime)?;
+        // Which services are up, for dependencies.
+        let up: Vec<String> = services
+            .iter()
+            .filter(|s| matches!(s.phase, Phase::Up { .. }))
+            .map(|s| s.spec.name.clone())
+            .collect();
+        for s in &mut services {
+            let name = s.spec.name.clone();
+            let heard = beats.contains(&name);
+            let exited = match &mut s.phase {
+                Phase::Starting { child, .. } | Phase::Up { child, .. } => {
+                    child.try_wait().ok().flatten()
+                }
+                _ => None,
+            };
+            if let Some(status) = exited {
+                tracing::warn!(service = %name, %status, "exited");
+                let how = if status.success() {
+                    Stopped::Clean
+                } else {
+                    Stopped::Failed
+                };
+                s.phase = handle_stop(s, &domain, how, now, started, &mut escalated);
+                continue;
+            }
+            let phase = std::mem::replace(&mut s.phase, Phase::Done);
+            s.phase = match phase {
+                Phase::Waiting { not_before } => {
+                    let deps_up = s.spec.after.iter().all(|d| up.contains(d));
+                    if now >= not_before && deps_up {
+                        match spawn(&s.spec, domain.name(), &spec.clock) {
+                            Ok(child) => {
+                                tracing::info!(service = %name, pid = child.id(), "started");
+                                Phase::Starting { child, since: now }
+                            }
+                            Err(e) => {
+                                tracing::error!(service = %name, "cannot start: {e}");
+                                Phase::Waiting {
+                                    not_before: now + Duration::from_secs(1),
+                                }
+                            }
+                        }
+                    } else {
+                        Phase::Waiting { not_before }
+                    }
+                }
+                Phase::Starting { child, since } => {
+                    if heard {
+                        tracing::info!(service = %name, up_after_ms = now.duration_since(since).as_millis() as u64, "up");
+                        Phase::Up {
+                            child,
+                            since,
+                            last_beat: now,
+                        }
+                    } else if now.duration_since(since) > s.spec.heartbeat_timeout * 20 {
+                        // Never came up: treat like a hang.
+                        kill_and_reap(child);
+                        handle_stop(s, &domain, Stopped::Hung, now, started, &mut escalated)
+                    } else {
+                        Phase::Starting { child, since }
+                    }
+                }
+                Phase::Up {
+                    child,
+                    since,
+                    last_beat,
+                } => {
+                    let last_beat = if heard { now } else { last_beat };
+                    if now.duration_since(since) > HEALTHY_AFTER {
+                        s.tracker.on_healthy();
+                    }
+                    if now.duration_since(last_beat) > s.spec.heartbeat_timeout {
+                        tracing::warn!(service = %name, silent_ms = now.duration_since(last_beat).as_millis() as u64, "hung: killing");
+                        kill_and_reap(child);
+                        handle_stop(s, &domain, Stopped::Hung, now, started, &mut escalated)
+                    } else {
+                        Phase::Up {
+                            child,
+                            since,
+                            last_beat,
+                        }
+                    }
+                }
+                Phase::Done => Phase::Done,
+            };
+        }
+        if escalated.is_some() {
+            break;
+        }
+    }
+
+    shutdown(&mut services, &mut stop, &wheels, spec.shutdown_timeout);
+    drop(heartbeats);
+    drop(wheels);
+    drop(stop);
+    drop(node);
+    if let Err(e) = domain.clean(true) {
+        tracing::warn!("cleaning the domain: {e}");
+    }
+    match escalated {
+        Some(name) => Err(Failure::Runtime(anyhow::anyhow!(
+            "{name} exceeded its restart limit; the system was stopped"
+        ))),
+        None => Ok(()),
+    }
+}
+
+fn kill_and_reap(mut child: Child) {
+    signal_group(child.id(), libc::SIGKILL);
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+fn handle_stop(
+    s: &mut Supervised,
+    domain: &Domain,
+    how: Stopped,
+    now: Instant,
+    started: Instant,
+    escalated: &mut Option<String>,
+) -> Phase {
+    // Whatever it held in shared memory goes before anything restarts.
+    let cleaned = cleanup_dead_nodes(domain);
+    let decision = s
+        .tracker
+        .on_stopped(now.duration_since(started).as_secs_f64(), how);
+    tracing::warn!(service = %s.spec.name, ?how, ?decision, dead_nodes_cleaned = cleaned.cleaned, "service stopped");
+    match decision {
+        Decision::Restart { after } => {
+            s.restarts += 1;
+            Phase::Waiting {
+                not_before: now + after,
+            }
+        }
+        Decision::LeaveStopped => Phase::Done,
+        Decision::Escalate { .. } => {
+            if s.spec.critical {
+                *escalated = Some(s.spec.name.clone());
+            }
+            Phase::Done
+        }
+    }
+}
+
+fn shutdown(
+    services: &mut [Supervised],
+    stop: &mut Publisher<DriveCommand>,
+    wheels: &Subscriber<agv_shared::msg::WheelState>,
+    timeout: Duration,
+) {
+    // 1. The vehicle first: command a stop and wait for standstill, bounded.
+    let deadline = Instant::now() + timeout;
+    while Instant::now() < deadline {
+        let now = MonotonicClock.now();
+        let _ = stop.publish(
+            DriveCommand {
+                valid_until_ns: now.after(Duration::from_millis(200)).ns(),
+                mode: DriveMode::Stop.into(),
+                ..DriveCommand::default()
+            },
+            Stamp(now.ns()),
+        );
+        let still = wheels
+            .poll_latest()
+            .ok()
+            .flatten()
+            .is_none_or(|w| w.wheel_radps.iter().all(|v| v.abs() < STANDSTILL_RADPS));
+        if still {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // 2. Services in reverse start order: SIGTERM, then SIGKILL.
+    for s in services.iter_mut().rev() {
+        let phase = std::mem::replace(&mut s.phase, Phase::Done);
+        let (Phase::Starting { mut child, .. } | Phase::Up { mut child, .. }) = phase else {
+            continue;
+        };
+        signal_group(child.id(), libc::SIGTERM);
+        let until = Instant::now() + timeout;
+        loop {
+            if child.try_wait().ok().flatten().is_some() {
+                break;
+            }
+            if Instant::now() > until {
+                tracing::warn!(service = %s.spec.name, "did not stop in time: SIGKILL");
+                kill_and_reap(child);
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        tracing::info!(service = %s.spec.name, restarts = s.restarts, "stopped");
+    }
+}

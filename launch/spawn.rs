@@ -1,0 +1,49 @@
+//! Starting a service as its own process: the same `agv` binary with
+//! `agv run ...`, in its own process group (so a signal reaches the whole
+//! service), dying with the launcher (PR_SET_PDEATHSIG), with the domain
+//! and clock of the system.
+use crate::launchfile::ServiceSpec;
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command, Stdio};
+
+/// Starts `spec` in `domain` with `clock` (`wall` or `sim`).
+pub fn spawn(spec: &ServiceSpec, domain: &str, clock: &str) -> std::io::Result<Child> {
+    let exe = std::env::current_exe()?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("--domain")
+        .arg(domain)
+        .arg("--clock")
+        .arg(clock)
+        .arg("run");
+    cmd.args(&spec.run);
+    if let Some(p) = spec.rt_priority {
+        cmd.arg("--rt-priority").arg(p.to_string());
+    }
+    if let Some(cpu) = spec.cpu {
+        cmd.arg("--cpu").arg(cpu.to_string());
+    }
+    cmd.env_remove("AGV_DOMAIN")
+        .env_remove("AGV_CLOCK")
+        .stdin(Stdio::null());
+    // SAFETY: only async-signal-safe calls between fork and exec.
+    unsafe {
+        cmd.pre_exec(|| {
+            if libc::setpgid(0, 0) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    cmd.spawn()
+}
+
+/// Sends `signal` to the process group of `pid`.
+pub fn signal_group(pid: u32, signal: i32) {
+    // SAFETY: kill(2) on a group we created; an error only means it is gone.
+    unsafe {
+        libc::kill(-(pid as i32), signal);
+    }
+}

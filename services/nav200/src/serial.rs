@@ -120,6 +120,10 @@ pub fn wait_readable(file: &File, timeout: Duration) -> io::Result<bool> {
         revents: 0,
     };
     // SAFETY: one valid pollfd.
-    let n = check(unsafe { libc::poll(&mut pfd, 1, timeout.as_millis() as libc::c_int) })?;
-    Ok(n > 0)
+    match check(unsafe { libc::poll(&mut pfd, 1, timeout.as_millis() as libc::c_int) }) {
+        Ok(n) => Ok(n > 0),
+        // A signal (SIGTERM on the way to a clean stop) is not a failure.
+        Err(e) if e.kind() == io::ErrorKind::Interrupted => Ok(false),
+        Err(e) => Err(e),
+    }
 }

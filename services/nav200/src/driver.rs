@@ -210,10 +210,12 @@ impl Driver {
                 }
                 continue;
             }
-            let n = port.read(&mut buf)?;
-            if n == 0 {
-                continue;
-            }
+            let n = match port.read(&mut buf) {
+                Ok(0) => continue,
+                Ok(n) => n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
             let mut reply: Option<Frame> = None;
             self.framer.push(&buf[..n], |f| {
                 if reply.is_none() {

@@ -91,6 +91,7 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
 
         // Lock-step: wait for the command of this step, bounded.
         let fresh = |c: &MotorCommand| c.header.stamp_ns >= now.ns();
+        let mut missed = false;
         if sim.is_some() {
             let deadline = Instant::now() + args.lockstep_budget;
             loop {
@@ -103,6 +104,7 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
                 let left = deadline.saturating_duration_since(Instant::now());
                 if left.is_zero() {
                     missed_commands += 1;
+                    missed = true;
                     break;
                 }
                 if let Some(listener) = commands.listener() {
@@ -126,7 +128,9 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
             source.step();
         }
         timer.wait();
-        if steps.is_multiple_of(100) && ctx.node.wait(Duration::ZERO).is_err() {
+        // Signals are looked at every 100 steps, and at once when the wheel
+        // loop is gone (a shutdown stops it first).
+        if (steps.is_multiple_of(100) || missed) && ctx.node.wait(Duration::ZERO).is_err() {
             break;
         }
     }

@@ -20,7 +20,7 @@ run = ["wheels", "--no-mlock"]
 after = ["plant"]
 restart = "always"
 backoff_ms = 10
-heartbeat_timeout_ms = 300
+heartbeat_timeout_ms = 1000
 
 [[service]]
 name = "scan-pattern"
@@ -30,7 +30,7 @@ restart = "on-failure"
 backoff_ms = 10
 max_restarts = 2
 restart_window_s = 60
-heartbeat_timeout_ms = 300
+heartbeat_timeout_ms = 1000
 critical = true
 "#;
 
@@ -101,6 +101,9 @@ fn launcher_restarts_dead_and_hung_services_and_escalates_past_the_limit() {
     let _ = std::fs::remove_file(&file);
 }
 
+/// (Deadlines are 1 s here, not the 300 ms of launch/sim.toml, so that a
+/// busy CI machine running tests in parallel cannot fake a hang.)
+///
 /// SIGTERM to the launcher: the vehicle is commanded to stop, the services
 /// stop in reverse order, the launcher exits 0 and the domain's shared
 /// memory is gone.

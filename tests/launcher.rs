@@ -3,6 +3,8 @@ use agv_shared::msg::Heartbeat;
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
+/// Heartbeat deadlines are 1 s here, not the 300 ms of launch/sim.toml, so
+/// that a busy CI machine running tests in parallel cannot fake a hang.
 const LAUNCH: &str = r#"
 [launch]
 clock = "sim"
@@ -101,9 +103,6 @@ fn launcher_restarts_dead_and_hung_services_and_escalates_past_the_limit() {
     let _ = std::fs::remove_file(&file);
 }
 
-/// (Deadlines are 1 s here, not the 300 ms of launch/sim.toml, so that a
-/// busy CI machine running tests in parallel cannot fake a hang.)
-///
 /// SIGTERM to the launcher: the vehicle is commanded to stop, the services
 /// stop in reverse order, the launcher exits 0 and the domain's shared
 /// memory is gone.

@@ -94,7 +94,7 @@ fn launcher_restarts_dead_and_hung_services_and_escalates_past_the_limit() {
     unsafe { libc::kill(new_pattern as i32, libc::SIGKILL) };
     let (last_pattern, _) = wait_for_beat(&beats, "scan-pattern", Some(new_pattern));
     unsafe { libc::kill(last_pattern as i32, libc::SIGKILL) };
-    let status = sut.signal_and_reap_after_exit(launcher.pid);
+    let status = sut.wait_for_exit(launcher.pid);
     assert_eq!(status.code(), Some(2), "escalation exits non-zero");
     std::thread::sleep(Duration::from_millis(200));
     for pid in [pids["plant"], new_wheels] {

@@ -134,7 +134,7 @@ impl TestDomain {
     }
 
     /// Waits (bounded) for a child started with `spawn` to exit by itself.
-    pub fn signal_and_reap_after_exit(&mut self, pid: u32) -> ExitStatus {
+    pub fn wait_for_exit(&mut self, pid: u32) -> ExitStatus {
         let index = self
             .children
             .iter()

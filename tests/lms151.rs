@@ -79,7 +79,7 @@ fn driver_survives_a_missing_device_garbage_and_a_device_restart() {
     );
 
     sut.signal_and_reap(first.pid, libc::SIGKILL);
-    sut.spawn(&[
+    let second = sut.spawn(&[
         "run",
         "lms151-emulator",
         "--listen",
@@ -88,4 +88,47 @@ fn driver_survives_a_missing_device_garbage_and_a_device_restart() {
         "6",
     ]);
     wait_for_range(&echo, 6.0);
+
+    // Silence: the device freezes (SIGSTOP) with the connection open. The
+    // driver's silence timeout drops the session (counted); when the device
+    // thaws, a new session streams again.
+    let errors_before = beat.errors;
+    // SAFETY: signals to our own child.
+    unsafe { libc::kill(second.pid as i32, libc::SIGSTOP) };
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    unsafe { libc::kill(second.pid as i32, libc::SIGCONT) };
+    let thawed_ns = agv_shared::clock::MonotonicClock::now_ns();
+    let deadline = Instant::now() + WATCHDOG;
+    loop {
+        let beats = sut.run(&[
+            "echo",
+            "heartbeat",
+            "--json",
+            "--count",
+            "5",
+            "--timeout",
+            "20s",
+        ]);
+        let counted = beats.stdout.lines().any(|l| {
+            let b: Heartbeat = serde_json::from_str(l).expect("heartbeat");
+            b.service_name() == "lms151" && b.errors > errors_before
+        });
+        if counted {
+            break;
+        }
+        assert!(Instant::now() < deadline, "the silence was never counted");
+    }
+    // Scans from before the freeze may still be in the pipe: wait for one
+    // measured after the thaw.
+    loop {
+        let scan = wait_for_range(&echo, 6.0);
+        if scan.header.stamp_ns > thawed_ns {
+            assert_eq!(scan.count, 1081);
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "scans never resumed after the thaw"
+        );
+    }
 }

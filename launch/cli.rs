@@ -70,6 +70,8 @@ pub enum Command {
     Hz(HzArgs),
     /// Remove the domain's shared memory and directories completely.
     Clean(CleanArgs),
+    /// Every live service of the domain: pid, state, heartbeat age, counters.
+    Status(StatusArgs),
     /// Run and supervise every service of a launch file.
     Launch(LaunchArgs),
     /// Check a scenario file (format v1) and summarise it.
@@ -275,6 +277,14 @@ pub struct ScanPatternArgs {
     /// (an object that close all around; for protective-field checks).
     #[arg(long, value_parser = positive_f64)]
     pub uniform_range: Option<f64>,
+}
+
+/// `agv status`.
+#[derive(Debug, Clone, Args)]
+pub struct StatusArgs {
+    /// One JSON object: {"launcher": {...}, "services": [...]}.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `agv launch`.

@@ -65,6 +65,9 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     let heartbeats = Subscriber::new(&node, &topics::HEARTBEAT).map_err(exit::runtime)?;
     let mut stop = Publisher::new(&node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
     let wheels = Subscriber::new(&node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
+    let mut own_beat =
+        agv_shared::heartbeat::HeartbeatSender::new(&node, "launcher").map_err(exit::runtime)?;
+    let mut ticks = 0u64;
     let mut services: Vec<Supervised> = spec
         .services
         .iter()
@@ -173,12 +176,22 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
                 Phase::Done => Phase::Done,
             };
         }
+        ticks += 1;
+        let restarts: u32 = services.iter().map(|s| s.restarts).sum();
+        // Its error counter carries the restarts, for `agv status`.
+        let _ = own_beat.beat(
+            MonotonicClock.now(),
+            agv_shared::msg::ServiceState::Running,
+            ticks,
+            u64::from(restarts),
+        );
         if escalated.is_some() {
             break;
         }
     }
 
     shutdown(&mut services, &mut stop, &wheels, spec.shutdown_timeout);
+    drop(own_beat);
     drop(heartbeats);
     drop(wheels);
     drop(stop);

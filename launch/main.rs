@@ -36,6 +36,7 @@ fn main() -> ExitCode {
         Command::Profile(args) => profile::run(&args),
         Command::Drive(args) => drive::run(&cli.common, &args),
         Command::Launch(args) => agv::launcher::run(&cli.common, &args),
+        Command::Status(args) => tools::status::run(&cli.common, &args),
         Command::Scenario { file } => tools::scenario::run(&file),
     };
     match outcome {

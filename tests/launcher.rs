@@ -77,6 +77,20 @@ fn launcher_restarts_dead_and_hung_services_and_escalates_past_the_limit() {
     let (new_wheels, back_after) = wait_for_beat(&beats, "wheels", Some(wheels));
     assert_ne!(new_wheels, wheels);
     eprintln!("wheels back {back_after:?} after SIGKILL");
+    // `agv status --json` shows the new pid and the launcher's restart.
+    let status = sut.run(&["status", "--json"]);
+    let doc: serde_json::Value = serde_json::from_str(status.stdout.trim()).expect("status json");
+    let listed = doc["services"].as_array().expect("services");
+    assert!(
+        listed
+            .iter()
+            .any(|s| s["name"] == "wheels" && s["pid"] == new_wheels),
+        "{doc}"
+    );
+    assert!(
+        doc["launcher"]["restarts"].as_u64().expect("restarts") >= 1,
+        "{doc}"
+    );
 
     // SIGSTOP the scan pattern: found hung, killed, restarted.
     let pattern = pids["scan-pattern"];

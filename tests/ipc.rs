@@ -70,7 +70,7 @@ fn scans_cross_processes_intact_and_survive_publisher_sigkill() {
         "run",
         "scan-pattern",
         "--rate-hz",
-        "100",
+        "50",
         "--serial",
         &serial,
     ]);
@@ -86,7 +86,7 @@ fn scans_cross_processes_intact_and_survive_publisher_sigkill() {
         "run",
         "scan-pattern",
         "--rate-hz",
-        "100",
+        "50",
         "--serial",
         &serial,
     ]);

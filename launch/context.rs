@@ -19,8 +19,21 @@ pub struct Context {
 }
 
 impl Context {
-    /// Joins the domain named on the command line as node `node_name`.
+    /// Joins the domain named on the command line as node `node_name`. A
+    /// simulated clock is read by polling: its owner publishes a tick every
+    /// step and should not have to wake every reader.
     pub fn open(common: &Common, node_name: &str) -> Result<Self, Failure> {
+        Self::join(common, node_name, false)
+    }
+
+    /// Like [`Context::open`], but a simulated clock's subscriber listens
+    /// for ticks: for the one process that sleeps until the next tick (the
+    /// wheel loop in lock-step with the plant).
+    pub fn open_waking_on_clock(common: &Common, node_name: &str) -> Result<Self, Failure> {
+        Self::join(common, node_name, true)
+    }
+
+    fn join(common: &Common, node_name: &str, wake_on_ticks: bool) -> Result<Self, Failure> {
         let domain = Domain::new(&common.domain).map_err(exit::config)?;
         let node = domain
             .node(node_name)
@@ -28,9 +41,14 @@ impl Context {
             .map_err(exit::runtime)?;
         let clock = match common.clock {
             ClockKind::Wall => RunClock::Wall(MonotonicClock),
-            ClockKind::Sim => RunClock::Sim(Box::new(SimClock::new(
-                Subscriber::new(&node, &topics::CLOCK).map_err(exit::runtime)?,
-            ))),
+            ClockKind::Sim => {
+                let ticks = if wake_on_ticks {
+                    Subscriber::new(&node, &topics::CLOCK)
+                } else {
+                    Subscriber::polling(&node, &topics::CLOCK)
+                };
+                RunClock::Sim(Box::new(SimClock::new(ticks.map_err(exit::runtime)?)))
+            }
         };
         Ok(Self {
             domain,

@@ -62,9 +62,9 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     let spec = LaunchSpec::load(&args.file).map_err(exit::config)?;
     let domain = Domain::new(&common.domain).map_err(exit::config)?;
     let node = domain.node("launcher").map_err(exit::runtime)?;
-    let heartbeats = Subscriber::new(&node, &topics::HEARTBEAT).map_err(exit::runtime)?;
+    let heartbeats = Subscriber::polling(&node, &topics::HEARTBEAT).map_err(exit::runtime)?;
     let mut stop = Publisher::new(&node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
-    let wheels = Subscriber::new(&node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
+    let wheels = Subscriber::polling(&node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
     let mut own_beat =
         agv_shared::heartbeat::HeartbeatSender::new(&node, "launcher").map_err(exit::runtime)?;
     let mut ticks = 0u64;

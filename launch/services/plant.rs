@@ -36,7 +36,13 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
     let ctx = Context::open(common, "plant")?;
     let mut feedback = Publisher::new(&ctx.node, &topics::MOTOR_FEEDBACK).map_err(exit::runtime)?;
     let mut truth = Publisher::new(&ctx.node, &topics::POSE_TRUE).map_err(exit::runtime)?;
-    let commands = Subscriber::new(&ctx.node, &topics::MOTOR_COMMAND).map_err(exit::runtime)?;
+    // Only the lock-step plant sleeps on commands; on the wall clock it
+    // polls, so the wheel loop's publish wakes nobody.
+    let commands = match common.clock {
+        ClockKind::Sim => Subscriber::new(&ctx.node, &topics::MOTOR_COMMAND),
+        ClockKind::Wall => Subscriber::polling(&ctx.node, &topics::MOTOR_COMMAND),
+    }
+    .map_err(exit::runtime)?;
     let mut heartbeat = HeartbeatSender::new(&ctx.node, "plant").map_err(exit::runtime)?;
     let (x, y, heading_deg) = args.start;
     let mut plant = Plant::new(

@@ -23,7 +23,7 @@ const POSE_HISTORY: usize = 100;
 pub fn run(common: &Common, args: &TrackerArgs) -> Outcome {
     let ctx = Context::open(common, "tracker")?;
     let scans = Subscriber::new(&ctx.node, &topics::SCAN_FRONT).map_err(exit::runtime)?;
-    let poses = Subscriber::new(&ctx.node, &topics::POSE_FUSED).map_err(exit::runtime)?;
+    let poses = Subscriber::polling(&ctx.node, &topics::POSE_FUSED).map_err(exit::runtime)?;
     let mut tracks = Publisher::new(&ctx.node, &topics::TRACKS).map_err(exit::runtime)?;
     let mut heartbeat = HeartbeatSender::new(&ctx.node, "tracker").map_err(exit::runtime)?;
     let mut tracker = Tracker::new(TrackerConfig::default());

@@ -65,7 +65,8 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
         ..LoopConfig::default()
     };
     let mut controller = WheelController::new(&params, config).map_err(exit::config)?;
-    let ctx = Context::open(common, "wheels")?;
+    // Lock-step in simulation: the loop sleeps until the plant's next tick.
+    let ctx = Context::open_waking_on_clock(common, "wheels")?;
     let mut ports = open_ports(&ctx).map_err(exit::runtime)?;
     if let Some((x, y, heading_deg)) = args.start {
         controller.set_pose(ctx.clock.now().ns(), x, y, heading_deg.to_radians());
@@ -185,10 +186,11 @@ fn open_ports(ctx: &Context) -> Result<Ports, TransportError> {
         state: Publisher::new(node, &topics::WHEELS_STATE)?,
         pose: Publisher::new(node, &topics::POSE_FUSED)?,
         heartbeat: HeartbeatSender::new(node, "wheels")?,
-        commands: Subscriber::new(node, &topics::DRIVE_COMMAND)?,
-        feedback: Subscriber::new(node, &topics::MOTOR_FEEDBACK)?,
-        scans: Subscriber::new(node, &topics::SCAN_FRONT)?,
-        nav: Subscriber::new(node, &topics::POSE_NAV)?,
+        // Polled every cycle: no listeners, so draining is shared memory only.
+        commands: Subscriber::polling(node, &topics::DRIVE_COMMAND)?,
+        feedback: Subscriber::polling(node, &topics::MOTOR_FEEDBACK)?,
+        scans: Subscriber::polling(node, &topics::SCAN_FRONT)?,
+        nav: Subscriber::polling(node, &topics::POSE_NAV)?,
     })
 }
 

@@ -85,7 +85,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         .map_err(exit::config)?;
     let ctx = Context::open(common, "world")?;
     let truth = Subscriber::new(&ctx.node, &topics::POSE_TRUE).map_err(exit::runtime)?;
-    let tracks = Subscriber::new(&ctx.node, &topics::TRACKS).map_err(exit::runtime)?;
+    let tracks = Subscriber::polling(&ctx.node, &topics::TRACKS).map_err(exit::runtime)?;
     let mut score = TrackingScore::default();
     let mut tracks_seen = false;
     let mut heartbeat = HeartbeatSender::new(&ctx.node, "world").map_err(exit::runtime)?;

@@ -28,7 +28,7 @@ struct ServiceLine {
 /// Listens for heartbeats and prints one line per service.
 pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
     let ctx = Context::open(common, "agv-status")?;
-    let beats = Subscriber::new(&ctx.node, &topics::HEARTBEAT).map_err(exit::runtime)?;
+    let beats = Subscriber::polling(&ctx.node, &topics::HEARTBEAT).map_err(exit::runtime)?;
     let mut latest: BTreeMap<String, Heartbeat> = BTreeMap::new();
     let until = Instant::now() + LISTEN;
     while Instant::now() < until {

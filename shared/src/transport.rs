@@ -265,10 +265,29 @@ pub struct Subscriber<T: Sample> {
 }
 
 impl<T: Sample> Subscriber<T> {
-    /// A subscriber on `topic` for `node`.
+    /// A subscriber on `topic` for `node` that can sleep in a [`wait_loop`]
+    /// (it listens for the topic's events, if the topic has them).
     pub fn new(
         node: &Node<ipc::Service>,
         topic: &'static Topic<T>,
+    ) -> Result<Self, TransportError> {
+        Self::open(node, topic, topic.qos.notify)
+    }
+
+    /// A subscriber that only polls. It registers no listener, so
+    /// publishers send it no wake-ups and draining it is shared memory
+    /// only: what the 1 kHz loop and every fixed-rate poller want.
+    pub fn polling(
+        node: &Node<ipc::Service>,
+        topic: &'static Topic<T>,
+    ) -> Result<Self, TransportError> {
+        Self::open(node, topic, false)
+    }
+
+    fn open(
+        node: &Node<ipc::Service>,
+        topic: &'static Topic<T>,
+        listen: bool,
     ) -> Result<Self, TransportError> {
         let err = open_err(topic.name);
         let service = open_pubsub(node, topic)?;
@@ -277,7 +296,7 @@ impl<T: Sample> Subscriber<T> {
             .buffer_size(topic.qos.subscriber_buffer)
             .create()
             .map_err(|e| err(&e))?;
-        let listener = if topic.qos.notify {
+        let listener = if listen {
             let event = open_event(node, topic)?;
             Some(event.listener_builder().create().map_err(|e| err(&e))?)
         } else {
@@ -653,6 +672,20 @@ mod tests {
         sut.drain(|_| {}).expect("drain");
         assert_eq!(sut.stats().lost, 2);
         assert_eq!(sut.stats().last_seq, Some(sent + more - 1));
+    }
+
+    #[test]
+    fn a_polling_subscriber_gets_samples_without_a_listener() {
+        let domain = TestDomain::new("polling");
+        let node = domain.0.node("sut").expect("node");
+        let mut publisher = Publisher::new(&node, &POSE_NAV).expect("publisher");
+        let sut = Subscriber::polling(&node, &POSE_NAV).expect("subscriber");
+        assert!(sut.listener().is_none());
+        publisher
+            .publish(NavPose::default(), Stamp(7))
+            .expect("publish");
+        let latest = sut.poll_latest().expect("poll");
+        assert_eq!(latest.map(|p| p.header.stamp_ns), Some(7));
     }
 
     #[test]

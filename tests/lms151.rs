@@ -3,11 +3,6 @@ use agv_shared::msg::{BeamStatus, Heartbeat, ScanFrame};
 use std::time::Instant;
 
 /// A loopback port nobody is using right now (each test its own).
-fn free_port() -> u16 {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
-    listener.local_addr().expect("addr").port()
-}
-
 /// Reads scans from `echo` until one has every beam at `range_m`.
 fn wait_for_range(echo: &Spawned, range_m: f32) -> ScanFrame {
     let deadline = Instant::now() + WATCHDOG;
@@ -98,26 +93,8 @@ fn driver_survives_a_missing_device_garbage_and_a_device_restart() {
     std::thread::sleep(std::time::Duration::from_millis(1500));
     unsafe { libc::kill(second.pid as i32, libc::SIGCONT) };
     let thawed_ns = agv_shared::clock::MonotonicClock::now_ns();
+    sut.wait_for_errors_above("lms151", errors_before, "the silence was never counted");
     let deadline = Instant::now() + WATCHDOG;
-    loop {
-        let beats = sut.run(&[
-            "echo",
-            "heartbeat",
-            "--json",
-            "--count",
-            "5",
-            "--timeout",
-            "20s",
-        ]);
-        let counted = beats.stdout.lines().any(|l| {
-            let b: Heartbeat = serde_json::from_str(l).expect("heartbeat");
-            b.service_name() == "lms151" && b.errors > errors_before
-        });
-        if counted {
-            break;
-        }
-        assert!(Instant::now() < deadline, "the silence was never counted");
-    }
     // Scans from before the freeze may still be in the pipe: wait for one
     // measured after the thaw.
     loop {

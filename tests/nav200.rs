@@ -1,5 +1,5 @@
 use crate::util::*;
-use agv_shared::msg::{FusedPose, Heartbeat, NavPose, NavStatus};
+use agv_shared::msg::{FusedPose, NavPose, NavStatus};
 use std::time::Instant;
 
 fn next_pose(echo: &Spawned) -> NavPose {
@@ -73,29 +73,7 @@ fn nav_fixes_match_the_truth_and_survive_a_device_restart() {
     );
 
     // The junk was seen and counted (bad checksums), and survived above.
-    let deadline = Instant::now() + WATCHDOG;
-    loop {
-        let beats = sut.run(&[
-            "echo",
-            "heartbeat",
-            "--json",
-            "--count",
-            "10",
-            "--timeout",
-            "20s",
-        ]);
-        let counted = beats.stdout.lines().any(|l| {
-            let b: Heartbeat = serde_json::from_str(l).expect("heartbeat");
-            b.service_name() == "nav200" && b.errors > 0
-        });
-        if counted {
-            break;
-        }
-        assert!(
-            Instant::now() < deadline,
-            "the driver never counted the injected junk"
-        );
-    }
+    sut.wait_for_errors_above("nav200", 0, "the driver never counted the injected junk");
 
     sut.signal_and_reap(emulator.pid, libc::SIGKILL);
     wait_for_status(&echo, NavStatus::Timeout);

@@ -3,11 +3,6 @@ use agv_shared::msg::{TrackClass, TrackList};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-fn free_port() -> u16 {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
-    listener.local_addr().expect("addr").port()
-}
-
 /// The whole sensor chain as processes: plant, world (person crossing 8 m
 /// ahead at 0.3 m/s), LMS-151 and NAV-200 drivers, the wheel loop (fused
 /// pose) and the tracker. The person is tracked as one moving track; the

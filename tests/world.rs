@@ -4,11 +4,6 @@ use agv_sim::Scenario;
 use agv_sim::raycast::Geometry;
 use std::path::Path;
 
-fn free_port() -> u16 {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
-    listener.local_addr().expect("addr").port()
-}
-
 /// Plant, world and both drivers as separate processes on the thesis static
 /// scenario, the vehicle at its start: the NAV fix agrees with the true pose
 /// within 3 cm and 0.5 deg, and every scan beam agrees with a direct ray

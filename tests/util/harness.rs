@@ -64,18 +64,7 @@ impl TestDomain {
         let stderr = child.stderr.take().expect("stderr");
         let out = std::thread::spawn(move || std::io::read_to_string(stdout).unwrap_or_default());
         let err = std::thread::spawn(move || std::io::read_to_string(stderr).unwrap_or_default());
-        let deadline = Instant::now() + WATCHDOG;
-        let status = loop {
-            if let Some(status) = child.try_wait().expect("wait") {
-                break status;
-            }
-            if Instant::now() > deadline {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("agv {args:?} did not finish within {WATCHDOG:?}");
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        };
+        let status = reap_within_watchdog(child, &format!("agv {args:?}"));
         Finished {
             status,
             stdout: out.join().unwrap_or_default(),
@@ -114,23 +103,12 @@ impl TestDomain {
             .iter()
             .position(|c| c.id() == pid)
             .expect("a child of this domain");
-        let mut child = self.children.remove(index);
+        let child = self.children.remove(index);
         // SAFETY: kill(2) on our own child's pid; it is not reaped yet, so
         // the pid cannot have been reused.
         let rc = unsafe { libc::kill(pid as i32, signal) };
         assert_eq!(rc, 0, "kill({pid}, {signal})");
-        let deadline = Instant::now() + WATCHDOG;
-        loop {
-            if let Some(status) = child.try_wait().expect("wait") {
-                return status;
-            }
-            if Instant::now() > deadline {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("pid {pid} did not exit within {WATCHDOG:?} after signal {signal}");
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
+        reap_within_watchdog(child, &format!("pid {pid} after signal {signal}"))
     }
 
     /// Waits (bounded) for a child started with `spawn` to exit by itself.
@@ -140,18 +118,32 @@ impl TestDomain {
             .iter()
             .position(|c| c.id() == pid)
             .expect("a child of this domain");
-        let mut child = self.children.remove(index);
+        let child = self.children.remove(index);
+        reap_within_watchdog(child, &format!("pid {pid}"))
+    }
+
+    /// Reads heartbeats until `service` reports more than `errors` errors;
+    /// panics with `what` after the watchdog.
+    pub fn wait_for_errors_above(&self, service: &str, errors: u64, what: &str) {
         let deadline = Instant::now() + WATCHDOG;
         loop {
-            if let Some(status) = child.try_wait().expect("wait") {
-                return status;
+            let beats = self.run(&[
+                "echo",
+                "heartbeat",
+                "--json",
+                "--count",
+                "10",
+                "--timeout",
+                "20s",
+            ]);
+            let counted = beats.stdout.lines().any(|l| {
+                let b: agv_shared::msg::Heartbeat = serde_json::from_str(l).expect("heartbeat");
+                b.service_name() == service && b.errors > errors
+            });
+            if counted {
+                return;
             }
-            if Instant::now() > deadline {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("pid {pid} did not exit within {WATCHDOG:?}");
-            }
-            std::thread::sleep(Duration::from_millis(10));
+            assert!(Instant::now() < deadline, "{what}");
         }
     }
 
@@ -183,6 +175,29 @@ impl TestDomain {
             std::thread::sleep(Duration::from_millis(50));
         }
     }
+}
+
+/// Waits for `child` to exit; kills it and panics (naming `what`) after the
+/// watchdog.
+fn reap_within_watchdog(mut child: Child, what: &str) -> ExitStatus {
+    let deadline = Instant::now() + WATCHDOG;
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            return status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what} did not exit within {WATCHDOG:?}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// A loopback TCP port nobody uses right now (each test its own).
+pub fn free_port() -> u16 {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+    listener.local_addr().expect("addr").port()
 }
 
 impl Drop for TestDomain {

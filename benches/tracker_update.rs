@@ -5,7 +5,7 @@
 //! Run: `cargo bench --bench tracker_update`
 #![allow(clippy::expect_used)]
 
-use agv_shared::msg::{BeamStatus, ScanFrame, TrackList};
+use agv_shared::msg::{ScanFrame, TrackList};
 use agv_shared::noise::Noise;
 use agv_sim::raycast::Geometry;
 use agv_sim::scenario::Shape;
@@ -27,25 +27,7 @@ fn scan_with(people: usize, seed: u64) -> ScanFrame {
         shapes,
         walls: None,
     };
-    let mut s = ScanFrame {
-        start_angle_rad: -135f32.to_radians(),
-        angle_step_rad: 0.5f32.to_radians(),
-        count: 541,
-        ..ScanFrame::default()
-    };
-    for i in 0..541 {
-        match g
-            .cast([0.0, 0.0], f64::from(s.angle_rad(i)))
-            .filter(|r| *r < 20.0)
-        {
-            Some(r) => {
-                s.ranges_m[i] = (r + noise.gaussian(0.01)) as f32;
-                s.beam_status[i] = BeamStatus::Valid.into();
-            }
-            None => s.beam_status[i] = BeamStatus::NoEcho.into(),
-        }
-    }
-    s
+    g.scan_from_origin(541, 0.5, 20.0, 0.01, &mut noise)
 }
 
 fn tracker_update(c: &mut Criterion) {

@@ -1,6 +1,8 @@
 //! Ray casting against the world's geometry: discs, oriented boxes and the
 //! bounding walls. Returns the distance to the first hit.
 use crate::scenario::{Obstacle, Shape};
+use agv_shared::msg::{BeamStatus, SCAN_CAPACITY, ScanFrame};
+use agv_shared::noise::Noise;
 
 /// Distance along the ray from `origin` in direction `angle` (rad) to a
 /// disc at `center`, if it is hit ahead.
@@ -104,6 +106,42 @@ impl Geometry {
             }
         }
         best
+    }
+}
+
+impl Geometry {
+    /// A scan taken at the origin facing +x (vehicle and world frame are
+    /// the same): `count` beams from -135 deg, `step_deg` apart, returns
+    /// nearer than `max_range_m` with 1-sigma `noise_m`, the rest no-echo.
+    /// For the tests and benchmarks of scan consumers.
+    pub fn scan_from_origin(
+        &self,
+        count: usize,
+        step_deg: f32,
+        max_range_m: f64,
+        noise_m: f64,
+        noise: &mut Noise,
+    ) -> ScanFrame {
+        let count = count.min(SCAN_CAPACITY);
+        let mut s = ScanFrame {
+            start_angle_rad: -135f32.to_radians(),
+            angle_step_rad: step_deg.to_radians(),
+            count: count as u32,
+            ..ScanFrame::default()
+        };
+        for i in 0..count {
+            match self
+                .cast([0.0, 0.0], f64::from(s.angle_rad(i)))
+                .filter(|r| *r < max_range_m)
+            {
+                Some(r) => {
+                    s.ranges_m[i] = (r + noise.gaussian(noise_m)) as f32;
+                    s.beam_status[i] = BeamStatus::Valid.into();
+                }
+                None => s.beam_status[i] = BeamStatus::NoEcho.into(),
+            }
+        }
+        s
     }
 }
 

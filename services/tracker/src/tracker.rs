@@ -240,7 +240,6 @@ impl Tracker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use agv_shared::msg::BeamStatus;
     use agv_sim::raycast::Geometry;
     use agv_sim::scenario::Shape;
 
@@ -250,25 +249,7 @@ mod tests {
             shapes: shapes.to_vec(),
             walls: None,
         };
-        let mut s = ScanFrame {
-            start_angle_rad: -135f32.to_radians(),
-            angle_step_rad: 0.25f32.to_radians(),
-            count: 1081,
-            ..ScanFrame::default()
-        };
-        for i in 0..1081 {
-            match g
-                .cast([0.0, 0.0], f64::from(s.angle_rad(i)))
-                .filter(|r| *r < 20.0)
-            {
-                Some(r) => {
-                    s.ranges_m[i] = (r + noise.gaussian(0.01)) as f32;
-                    s.beam_status[i] = BeamStatus::Valid.into();
-                }
-                None => s.beam_status[i] = BeamStatus::NoEcho.into(),
-            }
-        }
-        s
+        g.scan_from_origin(1081, 0.25, 20.0, 0.01, noise)
     }
 
     fn person(p: [f64; 2]) -> ([f64; 2], Shape) {

@@ -171,13 +171,7 @@ impl Device {
                 }
                 format!("sAN SetAccessMode {}", u8::from(ok))
             }
-            ("sRN", "LMPscancfg") => format!(
-                "sRA LMPscancfg {} 1 {} {} {}",
-                hex(self.frequency),
-                hex(self.resolution),
-                hex_i32(START_ANGLE),
-                hex_i32(STOP_ANGLE)
-            ),
+            ("sRN", "LMPscancfg") => format!("sRA LMPscancfg {}", self.scan_config()),
             ("sMN", "mLMPsetscancfg") if !logged_in => {
                 error_reply(sopas_error::METHOD_ACCESS_DENIED)
             }
@@ -195,20 +189,9 @@ impl Device {
                     self.frequency = freq as u32;
                     self.resolution = res as u32;
                 }
-                format!(
-                    "sAN mLMPsetscancfg {status} {} 1 {} {} {}",
-                    hex(self.frequency),
-                    hex(self.resolution),
-                    hex_i32(START_ANGLE),
-                    hex_i32(STOP_ANGLE)
-                )
+                format!("sAN mLMPsetscancfg {status} {}", self.scan_config())
             }
-            ("sRN", "LMPoutputRange") => format!(
-                "sRA LMPoutputRange 1 {} {} {}",
-                hex(self.resolution),
-                hex_i32(START_ANGLE),
-                hex_i32(STOP_ANGLE)
-            ),
+            ("sRN", "LMPoutputRange") => format!("sRA LMPoutputRange 1 {}", self.scan_area()),
             ("sWN", "LMPoutputRange") | ("sWN", "LMDscandatacfg") if !logged_in => {
                 error_reply(sopas_error::VARIABLE_WRITE_ACCESS_DENIED)
             }
@@ -250,6 +233,22 @@ impl Device {
             _ => error_reply(sopas_error::UNKNOWN_COLA_COMMAND),
         };
         Some(reply)
+    }
+
+    /// `<freq> 1 <res> <start> <stop>`: the scan configuration as the
+    /// device reports it (one sector).
+    fn scan_config(&self) -> String {
+        format!("{} 1 {}", hex(self.frequency), self.scan_area())
+    }
+
+    /// `<res> <start> <stop>`.
+    fn scan_area(&self) -> String {
+        format!(
+            "{} {} {}",
+            hex(self.resolution),
+            hex_i32(START_ANGLE),
+            hex_i32(STOP_ANGLE)
+        )
     }
 
     /// Whether scans are being measured.

@@ -129,6 +129,15 @@ pub enum Reply {
 fn i32_at(d: &[u8], at: usize) -> Option<i32> {
     Some(i32::from_le_bytes(d.get(at..at + 4)?.try_into().ok()?))
 }
+/// Layer, number, X, Y: the data of a reflector in DR requests and UR
+/// replies (10 bytes).
+fn reflector_data(layer: u8, number: u8, x_mm: i32, y_mm: i32) -> Vec<u8> {
+    let mut d = vec![layer, number];
+    d.extend(x_mm.to_le_bytes());
+    d.extend(y_mm.to_le_bytes());
+    d
+}
+
 fn i16_at(d: &[u8], at: usize) -> Option<i16> {
     Some(i16::from_le_bytes(d.get(at..at + 2)?.try_into().ok()?))
 }
@@ -158,12 +167,7 @@ impl Request {
                 number,
                 x_mm,
                 y_mm,
-            } => {
-                let mut d = vec![layer, number];
-                d.extend(x_mm.to_le_bytes());
-                d.extend(y_mm.to_le_bytes());
-                f(b'D', b'R', d)
-            }
+            } => f(b'D', b'R', reflector_data(layer, number, x_mm, y_mm)),
         }
     }
 
@@ -222,12 +226,7 @@ impl Reply {
                 number,
                 x_mm,
                 y_mm,
-            } => {
-                let mut d = vec![layer, number];
-                d.extend(x_mm.to_le_bytes());
-                d.extend(y_mm.to_le_bytes());
-                Frame::new(b'U', b'R', d)
-            }
+            } => Frame::new(b'U', b'R', reflector_data(layer, number, x_mm, y_mm)),
             Reply::Stored { layer, number } => Frame::new(b'D', b'R', vec![layer, number]),
             Reply::Layer(l) => Frame::new(b'P', b'L', vec![l]),
             Reply::Error {

@@ -110,26 +110,8 @@ fn domains_with_the_same_topics_never_see_each_other() {
     a.spawn(&["run", "scan-pattern", "--rate-hz", "100", "--serial", "1"]);
     b.spawn(&["run", "scan-pattern", "--rate-hz", "100", "--serial", "2"]);
     for (domain, serial) in [(&a, 1), (&b, 2)] {
-        let done = domain.run(&[
-            "echo",
-            "scan/front",
-            "--json",
-            "--count",
-            "50",
-            "--timeout",
-            "20s",
-        ]);
-        assert!(done.status.success(), "{}", done.stderr);
-        let serials: Vec<u32> = done
-            .stdout
-            .lines()
-            .map(|l| {
-                serde_json::from_str::<ScanFrame>(l)
-                    .expect("scan")
-                    .device_serial
-            })
-            .collect();
-        assert_eq!(serials.len(), 50);
+        let scans: Vec<ScanFrame> = domain.echo_json("scan/front", 50);
+        let serials: Vec<u32> = scans.iter().map(|s| s.device_serial).collect();
         assert!(
             serials.iter().all(|&s| s == serial),
             "domain {} saw {serials:?}",
@@ -145,21 +127,7 @@ fn domains_with_the_same_topics_never_see_each_other() {
 fn services_stamp_in_the_simulated_clock() {
     let mut sut = TestDomain::new("simclock");
     sut.spawn(&["run", "sim-clock", "--time-scale", "20", "--tick", "5ms"]);
-    let ticks = sut.run(&[
-        "echo",
-        "clock",
-        "--json",
-        "--count",
-        "10",
-        "--timeout",
-        "20s",
-    ]);
-    assert!(ticks.status.success(), "{}", ticks.stderr);
-    let ticks: Vec<agv_shared::msg::ClockTick> = ticks
-        .stdout
-        .lines()
-        .map(|l| serde_json::from_str(l).expect("tick"))
-        .collect();
+    let ticks: Vec<agv_shared::msg::ClockTick> = sut.echo_json("clock", 10);
     for pair in ticks.windows(2) {
         // Consecutive ticks (the first may be history): exactly one tick apart.
         if pair[1].header.seq == pair[0].header.seq + 1 {
@@ -169,26 +137,8 @@ fn services_stamp_in_the_simulated_clock() {
     }
 
     sut.spawn(&["--clock", "sim", "run", "scan-pattern", "--rate-hz", "50"]);
-    let scans = sut.run(&[
-        "echo",
-        "scan/front",
-        "--json",
-        "--count",
-        "10",
-        "--timeout",
-        "20s",
-    ]);
-    assert!(scans.status.success(), "{}", scans.stderr);
-    let stamps: Vec<u64> = scans
-        .stdout
-        .lines()
-        .map(|l| {
-            serde_json::from_str::<ScanFrame>(l)
-                .expect("scan")
-                .header
-                .stamp_ns
-        })
-        .collect();
+    let scans: Vec<ScanFrame> = sut.echo_json("scan/front", 10);
+    let stamps: Vec<u64> = scans.iter().map(|s| s.header.stamp_ns).collect();
     assert!(stamps.iter().all(|s| s % 5_000_000 == 0), "{stamps:?}");
     let span_ns = stamps[stamps.len() - 1] - stamps[1];
     // 8 wall intervals of 20 ms at 20x are 3.2 s simulated; a wall clock

@@ -57,16 +57,7 @@ fn driver_survives_a_missing_device_garbage_and_a_device_restart() {
         assert_eq!(next.header.seq, last + 1, "a scan was lost to the garbage");
         last = next.header.seq;
     }
-    let beat = sut.run(&[
-        "echo",
-        "heartbeat",
-        "--json",
-        "--count",
-        "1",
-        "--timeout",
-        "20s",
-    ]);
-    let beat: Heartbeat = serde_json::from_str(beat.stdout.trim()).expect("heartbeat");
+    let beat: Heartbeat = sut.echo_json("heartbeat", 1)[0];
     assert_eq!(beat.service_name(), "lms151");
     assert!(
         beat.errors > 0,

@@ -40,16 +40,7 @@ fn nav_fixes_match_the_truth_and_survive_a_device_restart() {
     sut.spawn(&["run", "nav200", "--port", &link_arg]);
     let echo = sut.spawn(&["echo", "pose/nav", "--json"]);
 
-    let truth = sut.run(&[
-        "echo",
-        "pose/true",
-        "--json",
-        "--count",
-        "1",
-        "--timeout",
-        "20s",
-    ]);
-    let truth: FusedPose = serde_json::from_str(truth.stdout.trim()).expect("true pose");
+    let truth: FusedPose = sut.echo_json("pose/true", 1)[0];
     wait_for_status(&echo, NavStatus::Valid);
     let mut stamps = Vec::new();
     for _ in 0..16 {

@@ -41,22 +41,7 @@ fn topics_lists_live_publishers() {
 fn echo_prints_complete_samples() {
     let mut sut = TestDomain::new("echo");
     let publisher = sut.spawn(&["run", "scan-pattern", "--rate-hz", "50", "--serial", "7"]);
-    let done = sut.run(&[
-        "echo",
-        "scan/front",
-        "--json",
-        "--count",
-        "5",
-        "--timeout",
-        "20s",
-    ]);
-    assert!(done.status.success(), "{}", done.stderr);
-    let scans: Vec<ScanFrame> = done
-        .stdout
-        .lines()
-        .map(|l| serde_json::from_str(l).expect("scan"))
-        .collect();
-    assert_eq!(scans.len(), 5);
+    let scans: Vec<ScanFrame> = sut.echo_json("scan/front", 5);
     for scan in &scans {
         let mut expected = pattern(scan.header.seq, 7);
         expected.header = scan.header;
@@ -72,17 +57,7 @@ fn echo_prints_complete_samples() {
     assert!(human.stdout.contains("1081 in all"), "{}", human.stdout);
 
     // The service's heartbeat names it and its pid.
-    let beat = sut.run(&[
-        "echo",
-        "heartbeat",
-        "--json",
-        "--count",
-        "1",
-        "--timeout",
-        "20s",
-    ]);
-    assert!(beat.status.success(), "{}", beat.stderr);
-    let beat: serde_json::Value = serde_json::from_str(beat.stdout.trim()).expect("json");
+    let beat: serde_json::Value = sut.echo_json::<serde_json::Value>("heartbeat", 1).remove(0);
     assert_eq!(beat["service"], "scan-pattern");
     assert_eq!(beat["pid"], publisher.pid);
     assert_eq!(beat["state"], 1, "running");

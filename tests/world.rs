@@ -42,16 +42,7 @@ fn drivers_see_the_world_as_a_direct_raycast_does() {
     sut.spawn(&["run", "lms151", "--device", &device]);
     sut.spawn(&["run", "nav200", "--port", &link_arg]);
 
-    let truth = sut.run(&[
-        "echo",
-        "pose/true",
-        "--json",
-        "--count",
-        "1",
-        "--timeout",
-        "20s",
-    ]);
-    let truth: FusedPose = serde_json::from_str(truth.stdout.trim()).expect("truth");
+    let truth: FusedPose = sut.echo_json("pose/true", 1)[0];
 
     let navs = sut.spawn(&["echo", "pose/nav", "--json"]);
     let mut valid = 0;
@@ -67,21 +58,12 @@ fn drivers_see_the_world_as_a_direct_raycast_does() {
         assert!((p.heading_rad - truth.heading_rad).abs() < 0.5f64.to_radians());
     }
 
-    let scans = sut.run(&[
-        "echo",
-        "scan/front",
-        "--json",
-        "--count",
-        "3",
-        "--timeout",
-        "20s",
-    ]);
+    let scans: Vec<ScanFrame> = sut.echo_json("scan/front", 3);
     let sigma = scenario.sensors.lms_range_noise_m as f32;
     let geometry = Geometry::at(&scenario.obstacles, None, 0.0);
     let (s, c) = truth.heading_rad.sin_cos();
     let origin = [truth.x_m + 0.45 * c, truth.y_m + 0.45 * s];
-    for line in scans.stdout.lines() {
-        let scan: ScanFrame = serde_json::from_str(line).expect("scan");
+    for scan in &scans {
         assert_eq!(scan.count, 1081);
         let mut hits = 0;
         for i in 0..scan.len() {

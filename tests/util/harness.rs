@@ -122,24 +122,29 @@ impl TestDomain {
         reap_within_watchdog(child, &format!("pid {pid}"))
     }
 
+    /// `agv echo TOPIC --json --count N`: exactly `count` samples, parsed.
+    pub fn echo_json<T: serde::de::DeserializeOwned>(&self, topic: &str, count: usize) -> Vec<T> {
+        let n = count.to_string();
+        let done = self.run(&["echo", topic, "--json", "--count", &n, "--timeout", "20s"]);
+        assert!(done.status.success(), "agv echo {topic}: {}", done.stderr);
+        let samples: Vec<T> = done
+            .stdout
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{topic}: {e}: {l}")))
+            .collect();
+        assert_eq!(samples.len(), count, "samples from agv echo {topic}");
+        samples
+    }
+
     /// Reads heartbeats until `service` reports more than `errors` errors;
     /// panics with `what` after the watchdog.
     pub fn wait_for_errors_above(&self, service: &str, errors: u64, what: &str) {
         let deadline = Instant::now() + WATCHDOG;
         loop {
-            let beats = self.run(&[
-                "echo",
-                "heartbeat",
-                "--json",
-                "--count",
-                "10",
-                "--timeout",
-                "20s",
-            ]);
-            let counted = beats.stdout.lines().any(|l| {
-                let b: agv_shared::msg::Heartbeat = serde_json::from_str(l).expect("heartbeat");
-                b.service_name() == service && b.errors > errors
-            });
+            let beats: Vec<agv_shared::msg::Heartbeat> = self.echo_json("heartbeat", 10);
+            let counted = beats
+                .iter()
+                .any(|b| b.service_name() == service && b.errors > errors);
             if counted {
                 return;
             }

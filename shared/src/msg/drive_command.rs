@@ -15,6 +15,26 @@ wire_enum! {
     }
 }
 
+wire_enum! {
+    /// Where the planner is with its mission. Zero is `Idle`.
+    MissionState {
+        /// No goal.
+        Idle = 0 => "idle",
+        /// Driving towards the goal.
+        Driving = 1 => "driving",
+        /// Deviating from the direct way: around static geometry or a
+        /// moving obstacle, or at a changed speed because of one.
+        Avoiding = 2 => "avoiding",
+        /// Stopped for a moving obstacle or a missing input.
+        Waiting = 3 => "waiting",
+        /// At the goal, stopped.
+        Arrived = 4 => "arrived",
+        /// The goal cannot be reached (tangent bug went once round the
+        /// blocking obstacle).
+        Unreachable = 5 => "unreachable",
+    }
+}
+
 /// Speed and heading reference, as in the thesis (Ch. 3).
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[repr(C)]
@@ -33,8 +53,10 @@ pub struct DriveCommand {
     pub heading_rad: f32,
     /// [`DriveMode`] as `u8`.
     pub mode: u8,
+    /// [`MissionState`] as `u8`.
+    pub mission: u8,
     /// Explicit padding.
-    pub _reserved: [u8; 7],
+    pub _reserved: [u8; 6],
 }
 sample!(DriveCommand, "agv::DriveCommand.v1", size = 48, align = 8);
 
@@ -42,5 +64,10 @@ impl DriveCommand {
     /// The mode; an unknown byte reads as an emergency stop.
     pub fn mode(&self) -> DriveMode {
         DriveMode::try_from(self.mode).unwrap_or(DriveMode::Emergency)
+    }
+
+    /// The mission state; an unknown byte reads as `Idle`.
+    pub fn mission(&self) -> MissionState {
+        MissionState::try_from(self.mission).unwrap_or(MissionState::Idle)
     }
 }

@@ -22,7 +22,7 @@ mod tracks;
 mod wheel_state;
 
 pub use clock_tick::ClockTick;
-pub use drive_command::{DriveCommand, DriveMode};
+pub use drive_command::{DriveCommand, DriveMode, MissionState};
 pub use fused_pose::{FusedPose, PoseStatus};
 pub use goal::Goal;
 pub use header::Header;

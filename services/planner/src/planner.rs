@@ -1,0 +1,361 @@
+//! One planner cycle, pure: the latest scan, fused pose, tracks and goal
+//! and the time in; a drive command and the mission state out. The process
+//! (or the reference simulation) owns time and transport.
+//!
+//! A stale or missing input means stop (Nav2's collision monitor rule):
+//! no pose, no scan, or tracks older than their deadline, and the vehicle
+//! waits for them rather than guessing.
+use crate::collision::{Footprint, predict};
+use crate::free_space::FreeSpace;
+use crate::perception::{MovingObstacle, field_of_view, moving_obstacles, static_points};
+use crate::tangent_bug::{Behaviour, BugConfig, TangentBug};
+use crate::velocity::{Action, Policy, PolicyConfig, Vehicle};
+use crate::{Pose, dist, wrap};
+use agv_shared::msg::{
+    DriveCommand, DriveMode, FusedPose, Goal, Header, MissionState, PoseStatus, ScanFrame,
+    TrackList,
+};
+
+/// The planner's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerConfig {
+    /// The vehicle's footprint.
+    pub footprint: Footprint,
+    /// Radius of the disc the vehicle is inflated to against static
+    /// geometry: half its width plus the clearance wanted, m.
+    pub inflation_m: f64,
+    /// Planning range (the thesis' 20 m), m.
+    pub range_m: f64,
+    /// Speed when nothing is in the way, m/s.
+    pub cruise_mps: f64,
+    /// Goal tolerance when the goal sample gives none, m.
+    pub goal_tolerance_m: f64,
+    /// Below this heading error the full speed is allowed, rad ...
+    pub heading_full_rad: f64,
+    /// ... above this the vehicle turns on the spot, rad.
+    pub heading_stop_rad: f64,
+    /// A drive command is valid this long, s.
+    pub command_valid_s: f64,
+    /// Inputs older than these are stale, s.
+    pub scan_timeout_s: f64,
+    /// Pose deadline, s.
+    pub pose_timeout_s: f64,
+    /// Track list deadline, s.
+    pub tracks_timeout_s: f64,
+    /// Headings of the free-space function.
+    pub bins: usize,
+    /// Scan points within this of a moving obstacle's disc are its own, m.
+    pub mask_margin_m: f64,
+    /// Smallest radius given to a moving obstacle, m.
+    pub min_obstacle_radius_m: f64,
+    /// Tangent bug.
+    pub bug: BugConfig,
+    /// Moving-obstacle policy.
+    pub policy: PolicyConfig,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self {
+            footprint: Footprint {
+                half_length: 0.5,
+                half_width: 0.3,
+            },
+            inflation_m: 0.8,
+            range_m: 20.0,
+            cruise_mps: 0.25,
+            goal_tolerance_m: 0.25,
+            heading_full_rad: 20f64.to_radians(),
+            heading_stop_rad: 75f64.to_radians(),
+            command_valid_s: 0.3,
+            scan_timeout_s: 0.3,
+            pose_timeout_s: 0.3,
+            tracks_timeout_s: 0.5,
+            bins: 360,
+            mask_margin_m: 0.3,
+            min_obstacle_radius_m: 0.25,
+            bug: BugConfig::default(),
+            policy: PolicyConfig::default(),
+        }
+    }
+}
+
+/// The latest inputs, as the process has them.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Inputs<'a> {
+    /// Latest scan.
+    pub scan: Option<&'a ScanFrame>,
+    /// Latest fused pose.
+    pub pose: Option<&'a FusedPose>,
+    /// Latest track list.
+    pub tracks: Option<&'a TrackList>,
+    /// Current goal.
+    pub goal: Option<&'a Goal>,
+}
+
+/// Why the planner holds the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hold {
+    /// No goal.
+    NoGoal,
+    /// No pose, or a stale one.
+    Pose,
+    /// No scan, or a stale one.
+    Scan,
+    /// No tracks, or stale ones.
+    Tracks,
+}
+
+/// One cycle's decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// Forward speed reference, m/s.
+    pub speed: f64,
+    /// Heading reference, world, rad.
+    pub heading: f64,
+    /// Drive or stop.
+    pub mode: DriveMode,
+    /// Mission state.
+    pub mission: MissionState,
+    /// Tangent bug's behaviour (None when no cycle ran).
+    pub behaviour: Option<Behaviour>,
+    /// The velocity policy's action (None when no cycle ran).
+    pub action: Option<Action>,
+    /// Why the vehicle is held (None when the planner ran).
+    pub hold: Option<Hold>,
+    /// Soonest predicted collision with a moving obstacle on the current
+    /// motion (thesis Eq. 4.16), s.
+    pub time_to_collision_s: Option<f64>,
+    /// Moving obstacles considered.
+    pub movers: usize,
+}
+
+impl Decision {
+    fn stop(mission: MissionState, hold: Option<Hold>) -> Self {
+        Self {
+            speed: 0.0,
+            heading: 0.0,
+            mode: DriveMode::Stop,
+            mission,
+            behaviour: None,
+            action: None,
+            hold,
+            time_to_collision_s: None,
+            movers: 0,
+        }
+    }
+
+    /// The drive command for the wheel loop.
+    pub fn command(&self, now_ns: u64, valid_for_ns: u64, source_stamp_ns: u64) -> DriveCommand {
+        DriveCommand {
+            header: Header {
+                seq: 0,
+                stamp_ns: now_ns,
+            },
+            valid_until_ns: now_ns.saturating_add(valid_for_ns),
+            source_stamp_ns,
+            speed_mps: self.speed as f32,
+            heading_rad: self.heading as f32,
+            mode: self.mode.into(),
+            mission: self.mission.into(),
+            ..DriveCommand::default()
+        }
+    }
+}
+
+/// The planner's state between cycles.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    config: PlannerConfig,
+    bug: TangentBug,
+    policy: Policy,
+    free: FreeSpace,
+    points: Vec<[f64; 2]>,
+    movers: Vec<MovingObstacle>,
+    goal: Option<[f64; 2]>,
+    arrived: bool,
+    unreachable: bool,
+}
+
+fn age_s(now_ns: u64, stamp_ns: u64) -> f64 {
+    now_ns.saturating_sub(stamp_ns) as f64 * 1e-9
+}
+
+impl Planner {
+    /// A planner with `config`.
+    pub fn new(config: PlannerConfig) -> Self {
+        Self {
+            config,
+            bug: TangentBug::new(config.bug),
+            policy: Policy::new(config.policy),
+            free: FreeSpace::new(config.bins),
+            points: Vec::with_capacity(agv_shared::msg::SCAN_CAPACITY),
+            movers: Vec::with_capacity(agv_shared::msg::TRACK_CAPACITY),
+            goal: None,
+            arrived: false,
+            unreachable: false,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// The static points of the last cycle (world, beam order).
+    pub fn static_points(&self) -> &[[f64; 2]] {
+        &self.points
+    }
+
+    /// One cycle at `now_ns`.
+    pub fn step(&mut self, inputs: &Inputs<'_>, now_ns: u64) -> Decision {
+        let cfg = self.config;
+        let Some(goal) = inputs
+            .goal
+            .filter(|g| g.x_m.is_finite() && g.y_m.is_finite())
+        else {
+            self.goal = None;
+            return Decision::stop(MissionState::Idle, Some(Hold::NoGoal));
+        };
+        let target = [goal.x_m, goal.y_m];
+        if self.goal != Some(target) {
+            self.goal = Some(target);
+            self.bug.reset();
+            self.policy = Policy::new(cfg.policy);
+            self.arrived = false;
+            self.unreachable = false;
+        }
+        if self.arrived {
+            return Decision::stop(MissionState::Arrived, None);
+        }
+        if self.unreachable {
+            return Decision::stop(MissionState::Unreachable, None);
+        }
+        let Some(fused) = inputs.pose.filter(|p| {
+            p.status != u8::from(PoseStatus::Uninitialised)
+                && age_s(now_ns, p.header.stamp_ns) <= cfg.pose_timeout_s
+                && p.x_m.is_finite()
+                && p.y_m.is_finite()
+                && p.heading_rad.is_finite()
+        }) else {
+            return Decision::stop(MissionState::Waiting, Some(Hold::Pose));
+        };
+        let Some(scan) = inputs
+            .scan
+            .filter(|s| age_s(now_ns, s.header.stamp_ns) <= cfg.scan_timeout_s)
+        else {
+            return Decision::stop(MissionState::Waiting, Some(Hold::Scan));
+        };
+        let Some(tracks) = inputs
+            .tracks
+            .filter(|t| age_s(now_ns, t.header.stamp_ns) <= cfg.tracks_timeout_s)
+        else {
+            return Decision::stop(MissionState::Waiting, Some(Hold::Tracks));
+        };
+        let pose = Pose {
+            x: fused.x_m,
+            y: fused.y_m,
+            heading: fused.heading_rad,
+        };
+        let speed_now = if fused.v_mps.is_finite() {
+            fused.v_mps
+        } else {
+            0.0
+        };
+        let pos = [pose.x, pose.y];
+        let tolerance = if goal.tolerance_m.is_finite() && goal.tolerance_m > 0.0 {
+            f64::from(goal.tolerance_m)
+        } else {
+            cfg.goal_tolerance_m
+        };
+        let to_goal = dist(pos, target);
+        if to_goal <= tolerance {
+            // Inside the tolerance: a controlled stop, arrived once at rest.
+            if speed_now.abs() < 0.02 {
+                self.arrived = true;
+                return Decision::stop(MissionState::Arrived, None);
+            }
+            return Decision::stop(MissionState::Driving, None);
+        }
+
+        moving_obstacles(tracks, cfg.min_obstacle_radius_m, &mut self.movers);
+        static_points(
+            scan,
+            pose,
+            cfg.range_m,
+            &self.movers,
+            cfg.mask_margin_m,
+            &mut self.points,
+        );
+        self.free.compute(
+            pos,
+            &self.points,
+            cfg.inflation_m,
+            cfg.range_m,
+            field_of_view(scan, pose),
+        );
+        let bug = self.bug.step(pos, target, &self.free, &self.points);
+        if bug.unreachable {
+            self.unreachable = true;
+            return Decision::stop(MissionState::Unreachable, None);
+        }
+        // Brake to arrive: v^2 = 2 a d, aiming inside the tolerance.
+        let approach = (2.0 * cfg.policy.decel_mps2 * (to_goal - 0.5 * tolerance).max(0.0)).sqrt();
+        let nominal = cfg.cruise_mps.min(approach);
+        let vehicle = Vehicle {
+            pose,
+            speed: speed_now,
+            footprint: cfg.footprint,
+        };
+        let choice = self
+            .policy
+            .choose(&vehicle, bug.heading, nominal, &self.free, &self.movers);
+        // Turn first, then drive: full speed only when roughly aligned.
+        let err = wrap(choice.heading - pose.heading).abs();
+        let align = ((cfg.heading_stop_rad - err) / (cfg.heading_stop_rad - cfg.heading_full_rad))
+            .clamp(0.0, 1.0);
+        let speed = choice.speed * align;
+        let mission = match choice.action {
+            Action::Wait | Action::NoSafeOption => MissionState::Waiting,
+            Action::PassAhead | Action::SlowDown | Action::SteerAround => MissionState::Avoiding,
+            Action::Nominal
+                if bug.behaviour == Behaviour::BoundaryFollowing || !bug.goal_visible =>
+            {
+                MissionState::Avoiding
+            }
+            Action::Nominal => MissionState::Driving,
+        };
+        let (s, c) = pose.heading.sin_cos();
+        let v_a = [speed_now * c, speed_now * s];
+        let time_to_collision_s = self
+            .movers
+            .iter()
+            .filter_map(|m| {
+                predict(
+                    (pose.x, pose.y, pose.heading),
+                    v_a,
+                    cfg.footprint,
+                    &[m.position],
+                    m.velocity,
+                    m.radius + 2.0 * m.sigma,
+                )
+            })
+            .map(|p| p.t_c)
+            .min_by(f64::total_cmp);
+        Decision {
+            speed,
+            heading: choice.heading,
+            mode: if choice.action == Action::NoSafeOption {
+                DriveMode::Stop
+            } else {
+                DriveMode::Drive
+            },
+            mission,
+            behaviour: Some(bug.behaviour),
+            action: Some(choice.action),
+            hold: None,
+            time_to_collision_s,
+            movers: self.movers.len(),
+        }
+    }
+}

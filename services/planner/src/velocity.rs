@@ -1,0 +1,427 @@
+//! The moving-obstacle policy: the thesis' choices (Ch. 4.4: pass ahead
+//! when it is safe, otherwise slow down or stop and wait; steer around an
+//! oncoming obstacle) made over a short horizon against every moving
+//! obstacle at once, with the acceleration limit in the prediction
+//! (algorithms.md §2.1, §6: a path-velocity decomposition by sampling).
+//!
+//! Each candidate (heading, speed) is rolled out: the speed ramps at the
+//! acceleration or braking limit, the heading turns at the turn-rate limit,
+//! every obstacle moves at its estimated velocity. A candidate is safe when
+//! the footprint keeps `margin_m` (plus 2 sigma of the track) from every
+//! obstacle over the horizon, and when it can stop within the static free
+//! distance. The order of preference is the thesis':
+//! 1. the nominal heading at the nominal speed;
+//! 2. faster on the nominal heading (pass ahead), only if it stays safe
+//!    with the obstacle `pass_ahead_s` further along its way;
+//! 3. slower on the nominal heading, down to stopping (wait), where waiting
+//!    is only safe if the obstacle would not walk into the stopped vehicle;
+//! 4. the nominal speed on a heading offset (steer around), the smallest
+//!    offset first, the side chosen last time first.
+//!
+//! Nothing safe: stop (the most time before contact among the rest).
+use crate::Pose;
+use crate::collision::Footprint;
+use crate::free_space::FreeSpace;
+use crate::perception::MovingObstacle;
+use crate::wrap;
+
+/// The policy's tuning.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolicyConfig {
+    /// Prediction horizon, s.
+    pub horizon_s: f64,
+    /// Rollout step, s.
+    pub step_s: f64,
+    /// Gap kept between footprint and obstacle, m.
+    pub margin_m: f64,
+    /// Passing ahead must stay safe with the obstacle this much further, s.
+    pub pass_ahead_s: f64,
+    /// Speed candidates are this far apart, m/s.
+    pub speed_step_mps: f64,
+    /// Heading offsets tried for steering around, rad, smallest first.
+    pub offsets_rad: [f64; 6],
+    /// Acceleration limit, m/s^2.
+    pub accel_mps2: f64,
+    /// Braking deceleration, m/s^2.
+    pub decel_mps2: f64,
+    /// Turn-rate limit, rad/s.
+    pub turn_rate_radps: f64,
+    /// Highest speed allowed, m/s.
+    pub max_speed_mps: f64,
+    /// Stopping short of static geometry by this, m.
+    pub static_margin_m: f64,
+}
+
+impl Default for PolicyConfig {
+    fn default() -> Self {
+        Self {
+            horizon_s: 10.0,
+            step_s: 0.25,
+            margin_m: 0.5,
+            pass_ahead_s: 2.0,
+            speed_step_mps: 0.05,
+            offsets_rad: [10.0, 20.0, 30.0, 45.0, 60.0, 80.0].map(f64::to_radians),
+            accel_mps2: 0.125,
+            decel_mps2: 0.125,
+            turn_rate_radps: 0.6,
+            max_speed_mps: 0.5,
+            static_margin_m: 0.2,
+        }
+    }
+}
+
+/// What the policy chose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// The nominal heading and speed: nothing in the way.
+    Nominal,
+    /// Faster, to pass ahead of an obstacle.
+    PassAhead,
+    /// Slower, to let an obstacle pass.
+    SlowDown,
+    /// Stopped until an obstacle has passed.
+    Wait,
+    /// A heading offset around an obstacle.
+    SteerAround,
+    /// Nothing is safe: stop.
+    NoSafeOption,
+}
+
+/// The choice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Choice {
+    /// Heading, world, rad.
+    pub heading: f64,
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Which rule chose it.
+    pub action: Action,
+    /// Time to the first predicted contact on the nominal candidate, s
+    /// (None: none within the horizon).
+    pub nominal_contact_s: Option<f64>,
+}
+
+/// The vehicle's state for the rollout.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vehicle {
+    /// Pose now.
+    pub pose: Pose,
+    /// Forward speed now, m/s.
+    pub speed: f64,
+    /// Footprint.
+    pub footprint: Footprint,
+}
+
+/// The policy, with its memory of the side it steered to.
+#[derive(Debug, Clone, Default)]
+pub struct Policy {
+    config: PolicyConfig,
+    side: f64,
+}
+
+impl Policy {
+    /// A policy with `config`.
+    pub fn new(config: PolicyConfig) -> Self {
+        Self { config, side: 0.0 }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PolicyConfig {
+        &self.config
+    }
+
+    /// Chooses heading and speed given the nominal ones (from tangent bug
+    /// and the goal approach).
+    pub fn choose(
+        &mut self,
+        vehicle: &Vehicle,
+        nominal_heading: f64,
+        nominal_speed: f64,
+        free: &FreeSpace,
+        movers: &[MovingObstacle],
+    ) -> Choice {
+        let cfg = self.config;
+        let nominal_contact =
+            self.first_contact(vehicle, nominal_heading, nominal_speed, movers, 0.0);
+        let choice = |heading, speed, action| Choice {
+            heading,
+            speed,
+            action,
+            nominal_contact_s: nominal_contact,
+        };
+        let nominal_speed = nominal_speed.min(self.stoppable(free, nominal_heading));
+        if movers.is_empty() || nominal_contact.is_none() {
+            self.side = 0.0;
+            return choice(nominal_heading, nominal_speed, Action::Nominal);
+        }
+        // 2. Pass ahead.
+        let top = cfg.max_speed_mps.min(self.stoppable(free, nominal_heading));
+        let mut v = nominal_speed + cfg.speed_step_mps;
+        while v <= top + 1e-9 {
+            if self
+                .first_contact(vehicle, nominal_heading, v, movers, cfg.pass_ahead_s)
+                .is_none()
+            {
+                return choice(nominal_heading, v, Action::PassAhead);
+            }
+            v += cfg.speed_step_mps;
+        }
+        // 3. Slow down, down to waiting.
+        let mut v = nominal_speed - cfg.speed_step_mps;
+        while v > 1e-9 {
+            if self
+                .first_contact(vehicle, nominal_heading, v, movers, 0.0)
+                .is_none()
+            {
+                return choice(nominal_heading, v, Action::SlowDown);
+            }
+            v -= cfg.speed_step_mps;
+        }
+        if self
+            .first_contact(vehicle, nominal_heading, 0.0, movers, 0.0)
+            .is_none()
+            && !movers.iter().any(|m| self.walks_into_stopped(vehicle, m))
+        {
+            return choice(nominal_heading, 0.0, Action::Wait);
+        }
+        // 4. Steer around, the side chosen before first.
+        let sides = if self.side < 0.0 {
+            [-1.0, 1.0]
+        } else {
+            [1.0, -1.0]
+        };
+        for offset in cfg.offsets_rad {
+            for side in sides {
+                let heading = wrap(nominal_heading + side * offset);
+                let speed = nominal_speed.max(0.1).min(self.stoppable(free, heading));
+                if speed > 0.0
+                    && self
+                        .first_contact(vehicle, heading, speed, movers, 0.0)
+                        .is_none()
+                {
+                    self.side = side;
+                    return choice(heading, speed, Action::SteerAround);
+                }
+            }
+        }
+        choice(nominal_heading, 0.0, Action::NoSafeOption)
+    }
+
+    /// The highest speed from which the vehicle stops within the free
+    /// distance along `heading`.
+    fn stoppable(&self, free: &FreeSpace, heading: f64) -> f64 {
+        let room = (free.free(heading) - self.config.static_margin_m).max(0.0);
+        (2.0 * self.config.decel_mps2 * room).sqrt()
+    }
+
+    /// Whether an obstacle would come within the margin of the vehicle if
+    /// it stood still where it is now, ever (constant velocity).
+    fn walks_into_stopped(&self, vehicle: &Vehicle, m: &MovingObstacle) -> bool {
+        let speed = m.velocity[0].hypot(m.velocity[1]);
+        if speed < 1e-6 {
+            return false;
+        }
+        // Closest approach of the centre to the vehicle's centre ...
+        let d = [
+            vehicle.pose.x - m.position[0],
+            vehicle.pose.y - m.position[1],
+        ];
+        let t = ((d[0] * m.velocity[0] + d[1] * m.velocity[1]) / (speed * speed)).max(0.0);
+        let p = [
+            m.position[0] + m.velocity[0] * t,
+            m.position[1] + m.velocity[1] * t,
+        ];
+        // ... measured against the footprint there.
+        gap(vehicle.pose, vehicle.footprint, p) - m.radius - 2.0 * m.sigma < self.config.margin_m
+    }
+
+    /// The first time the rollout of (heading, speed) comes within the
+    /// margin of any obstacle; each obstacle is also checked
+    /// `sweep_s` further along its way.
+    fn first_contact(
+        &self,
+        vehicle: &Vehicle,
+        heading: f64,
+        speed: f64,
+        movers: &[MovingObstacle],
+        sweep_s: f64,
+    ) -> Option<f64> {
+        let cfg = &self.config;
+        let steps = (cfg.horizon_s / cfg.step_s).ceil() as usize;
+        let (mut x, mut y, mut th, mut v) = (
+            vehicle.pose.x,
+            vehicle.pose.y,
+            vehicle.pose.heading,
+            vehicle.speed,
+        );
+        // An obstacle already within the margin must not get closer.
+        let limit = |m: &MovingObstacle| {
+            let now = gap(vehicle.pose, vehicle.footprint, m.position) - m.radius - 2.0 * m.sigma;
+            cfg.margin_m.min(now - 0.05).max(0.0)
+        };
+        for k in 0..=steps {
+            let t = k as f64 * cfg.step_s;
+            let pose = Pose { x, y, heading: th };
+            for m in movers {
+                let limit = limit(m);
+                // Uncertainty grows with the prediction time.
+                let spread = m.radius + 2.0 * (m.sigma + m.velocity_sigma * t);
+                for sweep in [0.0, 0.5, 1.0] {
+                    let tt = t + sweep * sweep_s;
+                    let p = [
+                        m.position[0] + m.velocity[0] * tt,
+                        m.position[1] + m.velocity[1] * tt,
+                    ];
+                    if gap(pose, vehicle.footprint, p) - spread < limit {
+                        return Some(t);
+                    }
+                    if sweep_s == 0.0 {
+                        break;
+                    }
+                }
+            }
+            // Advance: speed at its limits, heading at the turn rate.
+            let dt = cfg.step_s;
+            let dv = if speed > v {
+                cfg.accel_mps2 * dt
+            } else {
+                cfg.decel_mps2 * dt
+            };
+            v = if (speed - v).abs() <= dv {
+                speed
+            } else {
+                v + dv * (speed - v).signum()
+            };
+            let err = wrap(heading - th);
+            th = wrap(th + err.clamp(-cfg.turn_rate_radps * dt, cfg.turn_rate_radps * dt));
+            x += v * th.cos() * dt;
+            y += v * th.sin() * dt;
+        }
+        None
+    }
+}
+
+/// Distance from point `p` to the footprint at `pose`, m (0 inside).
+pub fn gap(pose: Pose, footprint: Footprint, p: [f64; 2]) -> f64 {
+    let (s, c) = pose.heading.sin_cos();
+    let (dx, dy) = (p[0] - pose.x, p[1] - pose.y);
+    let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+    let ex = (lx.abs() - footprint.half_length).max(0.0);
+    let ey = (ly.abs() - footprint.half_width).max(0.0);
+    ex.hypot(ey)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::PI;
+
+    const AGV: Footprint = Footprint {
+        half_length: 0.5,
+        half_width: 0.3,
+    };
+
+    fn open() -> FreeSpace {
+        let mut fs = FreeSpace::new(360);
+        fs.compute([0.0, 0.0], &[], 0.8, 20.0, (-PI, PI));
+        fs
+    }
+
+    fn vehicle(speed: f64) -> Vehicle {
+        Vehicle {
+            pose: Pose::default(),
+            speed,
+            footprint: AGV,
+        }
+    }
+
+    fn person(position: [f64; 2], velocity: [f64; 2]) -> MovingObstacle {
+        MovingObstacle {
+            id: 1,
+            position,
+            velocity,
+            radius: 0.3,
+            sigma: 0.02,
+            velocity_sigma: 0.02,
+        }
+    }
+
+    #[test]
+    fn nothing_in_the_way_keeps_the_nominal_command() {
+        let mut p = Policy::new(PolicyConfig::default());
+        let far = person([5.0, 8.0], [0.3, 0.0]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[far]);
+        assert_eq!(c.action, Action::Nominal);
+        assert_eq!((c.heading, c.speed), (0.0, 0.25));
+        assert_eq!(c.nominal_contact_s, None);
+    }
+
+    #[test]
+    fn a_person_crossing_close_ahead_makes_the_vehicle_give_way() {
+        // Crossing 2.5 m ahead now: no time to pass ahead, so slow or wait.
+        let mut p = Policy::new(PolicyConfig::default());
+        let crossing = person([2.5, -2.0], [0.0, 0.3]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[crossing]);
+        assert!(c.nominal_contact_s.is_some());
+        assert!(matches!(c.action, Action::SlowDown | Action::Wait), "{c:?}");
+        assert!(c.speed < 0.25);
+    }
+
+    #[test]
+    fn a_person_crossing_late_is_passed_ahead_when_that_is_safe() {
+        // Crossing just ahead of the vehicle's rear in 8 s at cruise; at
+        // full speed the vehicle is well past by then.
+        let mut p = Policy::new(PolicyConfig::default());
+        let crossing = person([1.0, -3.5], [0.0, 0.3]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[crossing]);
+        assert_eq!(c.action, Action::PassAhead, "{c:?}");
+        assert!(c.speed > 0.25);
+    }
+
+    #[test]
+    fn an_oncoming_person_is_steered_around_not_waited_for() {
+        let mut p = Policy::new(PolicyConfig::default());
+        let oncoming = person([5.0, 0.0], [-0.3, 0.0]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[oncoming]);
+        assert_eq!(c.action, Action::SteerAround, "{c:?}");
+        assert!(c.heading.abs() > 0.1 && c.speed > 0.0);
+        // The same side next time.
+        let again = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[oncoming]);
+        assert_eq!(again.heading.signum(), c.heading.signum());
+    }
+
+    #[test]
+    fn two_people_are_reasoned_about_together() {
+        // One oncoming from ahead-left, one from ahead-right: steering to
+        // either side alone is not enough; the choice must be safe for both.
+        let mut p = Policy::new(PolicyConfig::default());
+        let a = person([6.0, 1.0], [-0.3, 0.0]);
+        let b = person([6.0, -1.0], [-0.3, 0.0]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[a, b]);
+        let policy = Policy::new(PolicyConfig::default());
+        if c.speed > 0.0 {
+            assert!(
+                policy
+                    .first_contact(&vehicle(0.25), c.heading, c.speed, &[a, b], 0.0)
+                    .is_none()
+            );
+        }
+        assert_ne!(c.action, Action::Nominal);
+    }
+
+    #[test]
+    fn static_geometry_caps_the_speed() {
+        let mut p = Policy::new(PolicyConfig::default());
+        let mut fs = FreeSpace::new(360);
+        fs.compute([0.0, 0.0], &[[1.0, 0.0]], 0.8, 20.0, (-PI, PI));
+        let c = p.choose(&vehicle(0.0), 0.0, 0.25, &fs, &[]);
+        assert!(c.speed < 0.05, "{c:?}");
+    }
+
+    #[test]
+    fn gap_is_zero_inside_and_euclidean_outside() {
+        assert_eq!(gap(Pose::default(), AGV, [0.2, 0.1]), 0.0);
+        assert!((gap(Pose::default(), AGV, [1.5, 0.0]) - 1.0).abs() < 1e-12);
+        assert!((gap(Pose::default(), AGV, [1.5, 1.3]) - 2f64.sqrt()).abs() < 1e-12);
+    }
+}

@@ -74,6 +74,10 @@ pub enum Command {
     Status(StatusArgs),
     /// Run and supervise every service of a launch file.
     Launch(LaunchArgs),
+    /// Run a scenario in one process (world, plant, sensors, tracker,
+    /// planner, wheel controller) on simulated time, as fast as the CPU
+    /// allows, and judge it. Deterministic for the scenario's seed.
+    Sim(SimArgs),
     /// Check a scenario file (format v1) and summarise it.
     Scenario {
         /// The scenario file.
@@ -84,6 +88,29 @@ pub enum Command {
     /// Drive the thesis' 20 s speed and turn profile (Figs. 5.2-5.6) through
     /// the servo and the plant model, in process, and report the errors.
     Profile(ProfileArgs),
+}
+
+/// `agv sim`.
+#[derive(Debug, Clone, Args)]
+#[command(
+    after_help = "Exit codes: 0 goal reached without collision, 1 bad scenario or \
+parameters, 2 goal not reached or a collision.\n\nExample:\n  agv sim tests/scenarios/thesis-static.toml --report static.json"
+)]
+pub struct SimArgs {
+    /// The scenario file (format v1, see docs/SCENARIOS.md).
+    pub scenario: std::path::PathBuf,
+    /// Write the run report (JSON) here.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<std::path::PathBuf>,
+    /// Vehicle and motor parameters (TOML); default: the thesis vehicle.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// No progress line, only the summary.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// `agv profile`.

@@ -9,6 +9,7 @@ pub mod exit;
 pub mod launcher;
 pub mod launchfile;
 pub mod profile;
+pub mod reference;
 pub mod rt;
 pub mod services;
 pub mod spawn;

@@ -38,6 +38,7 @@ fn main() -> ExitCode {
         Command::Launch(args) => agv::launcher::run(&cli.common, &args),
         Command::Status(args) => tools::status::run(&cli.common, &args),
         Command::Scenario { file } => tools::scenario::run(&file),
+        Command::Sim(args) => tools::sim::run(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -38,10 +38,6 @@ struct Snapshot {
 
 type Shared = Arc<Mutex<Snapshot>>;
 
-/// Typical reflector distance, m, for turning the scenario's position noise
-/// into bearing noise.
-const TYPICAL_REFLECTOR_RANGE_M: f64 = 15.0;
-
 fn read(shared: &Shared) -> Snapshot {
     // A poisoned lock only means a thread panicked mid-copy of plain data.
     *shared.lock().unwrap_or_else(|e| e.into_inner())
@@ -137,11 +133,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let nav = {
         let reflectors: Vec<(f64, f64)> =
             scenario.reflectors.iter().map(|r| (r[0], r[1])).collect();
-        // The scenario gives the noise of the device's *output*; the device
-        // measures bearings. At the ~15 m typical of a reflector layout, a
-        // bearing error of sigma / 15 m moves the fix by about sigma.
-        let bearing_sigma = (scenario.sensors.nav_position_noise_m / TYPICAL_REFLECTOR_RANGE_M)
-            .min(scenario.sensors.nav_heading_noise_deg.to_radians());
+        let bearing_sigma = agv_sim::sensors::nav_bearing_sigma(&scenario);
         let seed = scenario.seed.wrapping_add(1);
         let shared = Arc::clone(&shared);
         let stop = Arc::clone(&stop);
@@ -207,7 +199,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         if judge.finished() && !written {
             written = true;
             let r = judge.report(wall_start.elapsed().as_secs_f64());
-            tracing::info!("{}", summary(&r));
+            tracing::info!("{}", r.summary());
             write_report(args, &r)?;
         }
         updates += 1;
@@ -218,7 +210,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     }
     stop.store(true, Ordering::Relaxed);
     let r = judge.report(wall_start.elapsed().as_secs_f64());
-    println!("{}", summary(&r));
+    println!("{}", r.summary());
     write_report(args, &r)?;
     let lms_result = lms.join();
     let nav_result = nav.join();
@@ -242,24 +234,6 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         }
     }
     Ok(())
-}
-
-fn summary(r: &Report) -> String {
-    format!(
-        "{}: {} in {} s, collided {}, min clearance {:.2} m, path {:.1} m, stops {}",
-        r.scenario,
-        if r.reached_goal {
-            "goal reached"
-        } else {
-            "goal not reached"
-        },
-        r.time_to_goal_s
-            .map_or("-".to_owned(), |t| format!("{t:.1}")),
-        r.collided,
-        r.min_clearance_m,
-        r.path_length_m,
-        r.stops
-    )
 }
 
 fn write_report(args: &WorldArgs, r: &Report) -> Result<(), crate::exit::Failure> {

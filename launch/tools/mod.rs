@@ -3,6 +3,7 @@ pub mod clean;
 pub mod echo;
 pub mod hz;
 pub mod scenario;
+pub mod sim;
 pub mod status;
 pub mod topics;
 

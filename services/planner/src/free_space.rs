@@ -131,6 +131,9 @@ impl FreeSpace {
     pub fn free(&self, heading: f64) -> f64 {
         let n = self.bins() as f64;
         let x = (wrap(heading) + PI) / TAU * n - 0.5;
+        if (x - x.round()).abs() < 1e-6 {
+            return self.free[x.round().rem_euclid(n) as usize];
+        }
         let lo = x.floor().rem_euclid(n) as usize;
         let hi = (lo + 1) % self.bins();
         self.free[lo].min(self.free[hi])

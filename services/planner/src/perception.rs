@@ -22,8 +22,15 @@ pub struct MovingObstacle {
     pub velocity_sigma: f64,
 }
 
-/// The confirmed (or coasting) tracks classified moving.
-pub fn moving_obstacles(tracks: &TrackList, min_radius: f64, out: &mut Vec<MovingObstacle>) {
+/// The confirmed (or coasting) tracks classified moving and faster than
+/// `min_speed`: slower ones stay in the scan as static geometry, which is
+/// also what a false track on the corner of a box looks like.
+pub fn moving_obstacles(
+    tracks: &TrackList,
+    min_radius: f64,
+    min_speed: f64,
+    out: &mut Vec<MovingObstacle>,
+) {
     out.clear();
     for t in tracks.tracks() {
         let state = TrackState::try_from(t.state);
@@ -39,7 +46,7 @@ pub fn moving_obstacles(tracks: &TrackList, min_radius: f64, out: &mut Vec<Movin
             t.velocity_mps[0],
             t.velocity_mps[1],
         ];
-        if values.iter().any(|v| !v.is_finite()) {
+        if values.iter().any(|v| !v.is_finite()) || values[2].hypot(values[3]) < min_speed as f32 {
             continue;
         }
         // Covariance over [x, vx, y, vy], row-major.
@@ -171,9 +178,13 @@ mod tests {
         list.tracks[2] = track(3, TrackState::Confirmed, TrackClass::Static, 3.0);
         list.tracks[3] = track(4, TrackState::Coasting, TrackClass::Moving, f32::NAN);
         list.tracks[4] = track(5, TrackState::Coasting, TrackClass::Moving, 5.0);
-        list.count = 5;
+        list.tracks[5] = Track {
+            velocity_mps: [0.1, 0.0],
+            ..track(6, TrackState::Confirmed, TrackClass::Moving, 6.0)
+        };
+        list.count = 6;
         let mut out = Vec::new();
-        moving_obstacles(&list, 0.25, &mut out);
+        moving_obstacles(&list, 0.25, 0.15, &mut out);
         let ids: Vec<u32> = out.iter().map(|m| m.id).collect();
         assert_eq!(ids, [1, 5]);
         assert!((out[0].radius - 0.4).abs() < 1e-6);

@@ -48,6 +48,8 @@ pub struct PlannerConfig {
     pub mask_margin_m: f64,
     /// Smallest radius given to a moving obstacle, m.
     pub min_obstacle_radius_m: f64,
+    /// Tracks slower than this are static geometry, m/s.
+    pub min_mover_speed_mps: f64,
     /// Tangent bug.
     pub bug: BugConfig,
     /// Moving-obstacle policy.
@@ -74,6 +76,7 @@ impl Default for PlannerConfig {
             bins: 360,
             mask_margin_m: 0.3,
             min_obstacle_radius_m: 0.25,
+            min_mover_speed_mps: 0.15,
             bug: BugConfig::default(),
             policy: PolicyConfig::default(),
         }
@@ -278,7 +281,12 @@ impl Planner {
             return Decision::stop(MissionState::Driving, None);
         }
 
-        moving_obstacles(tracks, cfg.min_obstacle_radius_m, &mut self.movers);
+        moving_obstacles(
+            tracks,
+            cfg.min_obstacle_radius_m,
+            cfg.min_mover_speed_mps,
+            &mut self.movers,
+        );
         static_points(
             scan,
             pose,

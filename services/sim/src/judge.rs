@@ -91,6 +91,31 @@ fn inside(p: [f64; 2], poly: &[[f64; 2]; 4]) -> bool {
     })
 }
 
+impl Report {
+    /// One line for a human.
+    pub fn summary(&self) -> String {
+        let goal = match self.time_to_goal_s {
+            Some(t) => format!("goal reached in {t:.1} s"),
+            None => format!("goal not reached in {:.1} s", self.sim_time_s),
+        };
+        let collision = match self.first_collision_s {
+            Some(t) => format!("COLLISION at {t:.1} s"),
+            None => "no collision".to_owned(),
+        };
+        format!(
+            "{} ({}): {goal}, {collision}, min clearance {:.2} m, path {:.1} m (straight {:.1} m), stops {}, max speed {:.2} m/s, wall {:.2} s",
+            self.scenario,
+            self.mode,
+            self.min_clearance_m,
+            self.path_length_m,
+            self.straight_line_m,
+            self.stops,
+            self.max_speed_mps,
+            self.wall_time_s
+        )
+    }
+}
+
 /// Distance between two convex quadrilaterals (counter-clockwise), 0 when
 /// they overlap.
 fn rect_distance(a: &[[f64; 2]; 4], b: &[[f64; 2]; 4]) -> f64 {

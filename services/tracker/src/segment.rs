@@ -2,6 +2,14 @@
 //! consecutive returns are farther apart than the adaptive breakpoint
 //! distance (Borges & Aldon), capped so two people a metre apart at 15 m
 //! stay two.
+//!
+//! A cluster separated from its neighbour by little more than the
+//! breakpoint is marked `attached`: on a surface seen at a grazing angle
+//! the point spacing hovers around the breakpoint, and the surface falls
+//! apart into fragments that slide along it as the vehicle moves. Such a
+//! fragment must not start a track (it would look like something moving);
+//! an object that already has a track may still update it when it walks
+//! past a wall.
 use agv_shared::msg::ScanFrame;
 
 /// Segmentation settings.
@@ -15,6 +23,9 @@ pub struct SegmentConfig {
     pub max_gap_m: f64,
     /// Fewest returns a cluster needs.
     pub min_points: usize,
+    /// A cluster is attached when a neighbour is nearer than this many
+    /// breakpoints.
+    pub attach_factor: f64,
 }
 
 impl Default for SegmentConfig {
@@ -24,6 +35,7 @@ impl Default for SegmentConfig {
             range_sigma_m: 0.01,
             max_gap_m: 0.4,
             min_points: 3,
+            attach_factor: 2.0,
         }
     }
 }
@@ -45,6 +57,9 @@ pub struct Cluster {
     pub extent_m: f64,
     /// Returns in the cluster.
     pub points: usize,
+    /// Separated from a neighbour by less than `attach_factor`
+    /// breakpoints: likely a fragment of a larger surface.
+    pub attached: bool,
 }
 
 /// Where the scan was taken: vehicle pose (x, y, heading) in the world.
@@ -90,8 +105,12 @@ pub fn segment(scan: &ScanFrame, pose: Pose, config: &SegmentConfig, out: &mut V
         ];
         if let Some((q, q_range)) = previous {
             let gap = (p[0] - q[0]).hypot(p[1] - q[1]);
-            if gap > breakpoint(config, q_range, step) {
+            let limit = breakpoint(config, q_range, step);
+            if gap > limit {
+                let close = gap < config.attach_factor * limit;
+                acc.attached |= close;
                 acc.flush(config, origin, out);
+                acc.attached = close;
             }
         }
         acc.add(p, range);
@@ -107,6 +126,7 @@ struct Accumulator {
     first: [f64; 2],
     last: [f64; 2],
     nearest: ([f64; 2], f64),
+    attached: bool,
 }
 
 impl Accumulator {
@@ -138,6 +158,7 @@ impl Accumulator {
                 nearest: self.nearest.0,
                 extent_m: extent,
                 points: self.n,
+                attached: self.attached,
             });
         }
         *self = Self::default();
@@ -147,6 +168,45 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_wall_at_a_grazing_angle_falls_into_attached_fragments_a_person_does_not() {
+        use agv_shared::noise::Noise;
+        use agv_sim::raycast::Geometry;
+        use agv_sim::scenario::Shape;
+        // A long wall 0.4 m beside the scanner's line of sight (the
+        // vehicle passing a box closely) and a person well clear of it.
+        let geometry = Geometry {
+            shapes: vec![
+                (
+                    [6.0, 0.45],
+                    Shape::Box {
+                        size: [8.0, 0.1],
+                        heading_rad: 0.0,
+                    },
+                ),
+                ([4.0, -3.0], Shape::Disc { radius: 0.3 }),
+            ],
+            walls: None,
+        };
+        let scan = geometry.scan_from_origin(1081, 0.25, 20.0, 0.01, &mut Noise::new(5));
+        let mut out = Vec::new();
+        segment(&scan, Pose::default(), &SegmentConfig::default(), &mut out);
+        let person = out
+            .iter()
+            .find(|c| (c.center[0] - 4.0).hypot(c.center[1] + 3.0) < 0.3)
+            .expect("the person is a cluster");
+        assert!(!person.attached);
+        let fragments: Vec<_> = out
+            .iter()
+            .filter(|c| c.centroid[1] > 0.3 && c.extent_m < 1.2)
+            .collect();
+        assert!(!fragments.is_empty(), "the wall breaks up: {out:?}");
+        assert!(
+            fragments.iter().all(|c| c.attached),
+            "every small piece of the wall is attached: {fragments:?}"
+        );
+    }
 
     #[test]
     fn breakpoints_grow_with_range_up_to_the_cap() {

@@ -31,6 +31,10 @@ pub struct TrackerConfig {
     pub moving_speed_mps: f64,
     /// Static after this long confirmed and slow, s.
     pub classify_after_s: f64,
+    /// A return nearer than the predicted position plus this hides it, m.
+    pub occlusion_margin_m: f64,
+    /// Deleted after this many scans saw through its predicted position.
+    pub seen_through_scans: u32,
 }
 
 impl Default for TrackerConfig {
@@ -44,8 +48,10 @@ impl Default for TrackerConfig {
             delete_after_s: 3.0,
             reacquire_m: 0.8,
             max_object_extent_m: 1.2,
-            moving_speed_mps: 0.1,
+            moving_speed_mps: 0.2,
             classify_after_s: 0.5,
+            occlusion_margin_m: 0.5,
+            seen_through_scans: 2,
         }
     }
 }
@@ -61,6 +67,8 @@ struct Live {
     confirmed: bool,
     class: TrackClass,
     cluster: Cluster,
+    /// Consecutive scans that looked through where the track should be.
+    seen_through: u32,
 }
 
 /// The tracker.
@@ -150,7 +158,7 @@ impl Tracker {
             }
         }
         for (j, c) in self.clusters.iter().enumerate() {
-            if !used[j] {
+            if !used[j] && !c.attached {
                 self.tracks.push(Live {
                     id: self.next_id,
                     kf: Kalman::new(c.center, &cfg.kalman),
@@ -160,13 +168,27 @@ impl Tracker {
                     confirmed: false,
                     class: TrackClass::Unknown,
                     cluster: *c,
+                    seen_through: 0,
                 });
                 self.next_id = self.next_id.wrapping_add(1).max(1);
             }
         }
+        // Coast only through occlusions: a missed track where the scan
+        // sees through its predicted position is not hidden, it is gone
+        // (a ghost from a fragment, or a person who turned away).
+        for t in &mut self.tracks {
+            if t.last_hit_s == t_s {
+                t.seen_through = 0;
+            } else if sees_through(scan, pose, t.kf.position(), cfg.occlusion_margin_m) {
+                t.seen_through += 1;
+            } else {
+                t.seen_through = 0;
+            }
+        }
         let window = (1u32 << cfg.confirm_window) - 1;
-        self.tracks
-            .retain(|t| t_s - t.last_hit_s <= cfg.delete_after_s);
+        self.tracks.retain(|t| {
+            t_s - t.last_hit_s <= cfg.delete_after_s && t.seen_through < cfg.seen_through_scans
+        });
         for t in &mut self.tracks {
             if !t.confirmed && (t.hits & window).count_ones() >= cfg.confirm_hits {
                 t.confirmed = true;
@@ -235,6 +257,37 @@ impl Tracker {
             };
         }
     }
+}
+
+/// Whether the scan looks past `p` (world): the beams around its bearing
+/// return nothing nearer than its distance plus `margin`. False outside
+/// the field of view (nothing is known there).
+fn sees_through(scan: &ScanFrame, pose: Pose, p: [f64; 2], margin: f64) -> bool {
+    let (s, c) = pose.heading.sin_cos();
+    let (mx, my) = (f64::from(scan.mount_x_m), f64::from(scan.mount_y_m));
+    let origin = [pose.x + c * mx - s * my, pose.y + s * mx + c * my];
+    let (dx, dy) = (p[0] - origin[0], p[1] - origin[1]);
+    let distance = dx.hypot(dy);
+    let step = f64::from(scan.angle_step_rad);
+    if scan.is_empty() || step == 0.0 || distance < 0.1 {
+        return false;
+    }
+    let bearing = dy.atan2(dx) - pose.heading;
+    let offset = (bearing - f64::from(scan.start_angle_rad)).rem_euclid(core::f64::consts::TAU);
+    let index = (offset / step).round();
+    if index < 0.0 || index >= scan.len() as f64 {
+        return false;
+    }
+    // The beams an object of ~0.3 m at that distance would cover.
+    let spread = ((0.3 / distance).atan() / step.abs()).ceil().max(1.0) as isize;
+    let index = index as isize;
+    (index - spread..=index + spread)
+        .filter(|&i| i >= 0 && (i as usize) < scan.len())
+        .all(|i| {
+            scan.valid_range_m(i as usize)
+                .is_none_or(|r| f64::from(r) > distance + margin)
+                && scan.beam_status[i as usize] != agv_shared::msg::BeamStatus::Invalid as u8
+        })
 }
 
 #[cfg(test)]
@@ -347,5 +400,53 @@ mod tests {
             empty.step(&scan, Pose::default(), f64::from(k) * 0.04, &mut out);
         }
         assert_eq!(out.count, 0);
+    }
+
+    #[test]
+    fn a_track_coasts_behind_an_occluder_but_not_in_plain_view() {
+        let mut noise = agv_shared::noise::Noise::new(4);
+        let wall = (
+            [4.0, 3.0],
+            Shape::Box {
+                size: [0.2, 1.0],
+                heading_rad: 0.0,
+            },
+        );
+        let run = |hidden_by_wall: bool, noise: &mut agv_shared::noise::Noise| {
+            let mut sut = Tracker::new(TrackerConfig::default());
+            let mut out = TrackList::default();
+            for k in 0..50 {
+                let t = f64::from(k) * 0.04;
+                let scan = scan_of(&[person([8.0, -1.0 + 0.3 * t]), wall], noise);
+                sut.step(&scan, Pose::default(), t, &mut out);
+            }
+            // The person vanishes from the scan: walked behind the wall
+            // (the wall is kept) or simply gone (the wall is in view, not
+            // in the way).
+            for k in 50..60 {
+                let t = f64::from(k) * 0.04;
+                let shapes = if hidden_by_wall {
+                    vec![
+                        wall,
+                        (
+                            [4.0, -0.2],
+                            Shape::Box {
+                                size: [0.2, 2.0],
+                                heading_rad: 0.0,
+                            },
+                        ),
+                    ]
+                } else {
+                    vec![wall]
+                };
+                let scan = scan_of(&shapes, noise);
+                sut.step(&scan, Pose::default(), t, &mut out);
+            }
+            out.tracks()
+                .iter()
+                .any(|t| (f64::from(t.position_m[0]) - 8.0).abs() < 0.5)
+        };
+        assert!(run(true, &mut noise), "kept while occluded");
+        assert!(!run(false, &mut noise), "deleted when seen through");
     }
 }

@@ -31,6 +31,8 @@ pub struct TrackerConfig {
     pub moving_speed_mps: f64,
     /// Static after this long confirmed and slow, s.
     pub classify_after_s: f64,
+    /// Moving only after its measured centre has moved this far, m.
+    pub moving_distance_m: f64,
     /// A return nearer than the predicted position plus this hides it, m.
     pub occlusion_margin_m: f64,
     /// Deleted after this many scans saw through its predicted position.
@@ -50,6 +52,7 @@ impl Default for TrackerConfig {
             max_object_extent_m: 1.2,
             moving_speed_mps: 0.2,
             classify_after_s: 0.5,
+            moving_distance_m: 0.4,
             occlusion_margin_m: 0.5,
             seen_through_scans: 2,
         }
@@ -69,6 +72,8 @@ struct Live {
     cluster: Cluster,
     /// Consecutive scans that looked through where the track should be.
     seen_through: u32,
+    /// Where it was first measured.
+    born_at: [f64; 2],
 }
 
 /// The tracker.
@@ -169,6 +174,7 @@ impl Tracker {
                     class: TrackClass::Unknown,
                     cluster: *c,
                     seen_through: 0,
+                    born_at: c.center,
                 });
                 self.next_id = self.next_id.wrapping_add(1).max(1);
             }
@@ -195,7 +201,15 @@ impl Tracker {
             }
             let (speed, sigma) = t.kf.speed_and_sigma();
             if t.confirmed && t_s - t.born_s >= cfg.classify_after_s {
-                t.class = if speed > cfg.moving_speed_mps && speed > 3.0 * sigma {
+                // Moving also means having gone somewhere: the visible part
+                // of a box corner shifts as the vehicle passes and its
+                // centre seems to move, but it stays where it was.
+                let c = t.cluster.center;
+                let travelled = (c[0] - t.born_at[0]).hypot(c[1] - t.born_at[1]);
+                t.class = if speed > cfg.moving_speed_mps
+                    && speed > 3.0 * sigma
+                    && travelled >= cfg.moving_distance_m
+                {
                     TrackClass::Moving
                 } else if speed < cfg.moving_speed_mps {
                     TrackClass::Static
@@ -329,7 +343,10 @@ mod tests {
                 vel_se += (f64::from(tr.velocity_mps[0])).powi(2)
                     + (f64::from(tr.velocity_mps[1]) - 0.3).powi(2);
                 n += 1.0;
-                assert_eq!(tr.class, u8::from(TrackClass::Moving), "t = {t}");
+                // Moving once it has gone 0.4 m: 1.33 s at 0.3 m/s.
+                if t >= 1.5 {
+                    assert_eq!(tr.class, u8::from(TrackClass::Moving), "t = {t}");
+                }
             }
         }
         let (pos_rmse, vel_rmse) = ((pos_se / n).sqrt(), (vel_se / n).sqrt());

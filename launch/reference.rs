@@ -259,7 +259,10 @@ pub fn run(
         let (v, omega) = plant.twist();
         if k.is_multiple_of(JUDGE_EVERY) {
             judge.observe(t_s, truth.x, truth.y, wrap_angle(truth.heading), v, omega);
-            if judge.finished() {
+            // Over at the goal, at the time limit, or once the planner has
+            // given up and the vehicle stands.
+            let given_up = mission == MissionState::Unreachable && v.abs() < 0.01;
+            if judge.finished() || given_up {
                 break;
             }
         }

@@ -14,6 +14,7 @@ use core::f64::consts::{PI, TAU};
 pub struct FreeSpace {
     origin: [f64; 2],
     range: f64,
+    radius: f64,
     free: Vec<f64>,
     known: Vec<bool>,
 }
@@ -40,6 +41,7 @@ impl FreeSpace {
         Self {
             origin: [0.0; 2],
             range: 0.0,
+            radius: 0.0,
             free: vec![0.0; bins],
             known: vec![false; bins],
         }
@@ -74,6 +76,7 @@ impl FreeSpace {
     ) {
         self.origin = origin;
         self.range = range;
+        self.radius = radius;
         let n = self.bins();
         let span = fov.1 - fov.0;
         for k in 0..n {
@@ -137,6 +140,11 @@ impl FreeSpace {
         let lo = x.floor().rem_euclid(n) as usize;
         let hi = (lo + 1) % self.bins();
         self.free[lo].min(self.free[hi])
+    }
+
+    /// The radius the vehicle was inflated to, m.
+    pub fn radius(&self) -> f64 {
+        self.radius
     }
 
     /// The planning range, m.

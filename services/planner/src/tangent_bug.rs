@@ -30,9 +30,12 @@ pub struct BugConfig {
     pub h_epsilon_m: f64,
     /// Consecutive scans h must have grown before boundary following.
     pub h_patience: u32,
-    /// Another endpoint replaces the current side's only when its h is
-    /// shorter by this, m.
+    /// An endpoint on the other side replaces the current side's only when
+    /// its h is shorter by this, m.
     pub switch_gain_m: f64,
+    /// Coming back to the straight way needs this much more room than
+    /// staying on it, m (a gap at the edge of fitting must not flicker).
+    pub visible_hysteresis_m: f64,
     /// Leave when d_reach < d_followed - this, m.
     pub leave_epsilon_m: f64,
     /// Distance from the vehicle's centre to the followed boundary, m.
@@ -60,6 +63,7 @@ impl Default for BugConfig {
             h_epsilon_m: 0.3,
             h_patience: 5,
             switch_gain_m: 0.5,
+            visible_hysteresis_m: 0.15,
             leave_epsilon_m: 0.3,
             wall_distance_m: 1.2,
             follow_gain: 1.0,
@@ -104,6 +108,7 @@ pub struct TangentBug {
     h_best: f64,
     h_worse: u32,
     side: i8,
+    goal_was_visible: bool,
     d_followed: f64,
     hit: [f64; 2],
     arc: f64,
@@ -120,6 +125,7 @@ impl TangentBug {
             h_best: f64::INFINITY,
             h_worse: 0,
             side: 0,
+            goal_was_visible: true,
             d_followed: f64::INFINITY,
             hit: [0.0; 2],
             arc: 0.0,
@@ -170,7 +176,14 @@ impl TangentBug {
         points: &[[f64; 2]],
     ) -> BugOutput {
         let to_goal = (goal[1] - pos[1]).atan2(goal[0] - pos[0]);
-        if free.goal_visible(goal) {
+        let extra = if self.goal_was_visible {
+            0.0
+        } else {
+            self.config.visible_hysteresis_m
+        };
+        let visible = free.known(to_goal) && corridor_clear(pos, goal, free, points, extra);
+        self.goal_was_visible = visible;
+        if visible {
             self.h_best = self.h_best.min(dist(pos, goal));
             self.h_worse = 0;
             return BugOutput {
@@ -311,4 +324,33 @@ impl TangentBug {
         }
         best
     }
+}
+
+/// Whether the capsule of radius `free.radius() + extra` from `pos` to the
+/// goal (or to the planning range) holds no static point ahead.
+fn corridor_clear(
+    pos: [f64; 2],
+    goal: [f64; 2],
+    free: &FreeSpace,
+    points: &[[f64; 2]],
+    extra: f64,
+) -> bool {
+    let d = dist(pos, goal);
+    if d < 1e-9 {
+        return true;
+    }
+    let u = [(goal[0] - pos[0]) / d, (goal[1] - pos[1]) / d];
+    let length = d.min(free.range());
+    let radius = free.radius() + extra;
+    // Only what lies ahead blocks the way: a point beside or behind the
+    // vehicle (it may be closer than the radius while passing a corner)
+    // says nothing about the way to the goal.
+    points.iter().all(|p| {
+        let (dx, dy) = (p[0] - pos[0], p[1] - pos[1]);
+        let along = dx * u[0] + dy * u[1];
+        along <= 0.0 || {
+            let along = along.min(length);
+            (dx - along * u[0]).hypot(dy - along * u[1]) >= radius
+        }
+    })
 }

@@ -1,0 +1,176 @@
+//! The reference simulation judged on the thesis scenarios and on our own:
+//! the planner must reach every goal without a collision and with room to
+//! spare, behave as the thesis did with a crossing and an oncoming person,
+//! and the same seed must give the same trajectory.
+use agv::reference;
+use agv_shared::msg::MissionState;
+use agv_shared::params::Params;
+use agv_sim::Scenario;
+use agv_sim::judge::Report;
+use std::path::PathBuf;
+
+use crate::util::harness::TestDomain;
+
+fn scenario(name: &str) -> Scenario {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scenarios")
+        .join(format!("{name}.toml"));
+    Scenario::load(&path).expect("scenario loads")
+}
+
+fn run(name: &str) -> (Report, MissionState) {
+    reference::run(&scenario(name), &Params::default(), |_| {}).expect("servo design")
+}
+
+/// Goal reached, nothing touched, at least 0.2 m from everything.
+fn assert_success(name: &str) -> Report {
+    let (r, mission) = run(name);
+    assert!(r.reached_goal, "{}", r.summary());
+    assert!(!r.collided, "{}", r.summary());
+    assert!(r.min_clearance_m >= 0.2, "{}", r.summary());
+    assert!(r.sim_time_s < r.trajectory.last().map_or(0.0, |p| p[0]) + 0.2);
+    assert!(
+        matches!(mission, MissionState::Driving | MissionState::Arrived),
+        "{mission}"
+    );
+    r
+}
+
+/// The trajectory samples between two times.
+fn between(r: &Report, from: f64, to: f64) -> impl Iterator<Item = &[f64; 6]> {
+    r.trajectory
+        .iter()
+        .filter(move |p| p[0] >= from && p[0] <= to)
+}
+
+#[test]
+fn thesis_static_goes_round_both_boxes() {
+    let r = assert_success("thesis-static");
+    // Round the first box below it (its lower edge is y = 0) and the
+    // second above it (its upper edge is y = -2).
+    let near = |x: f64| {
+        r.trajectory
+            .iter()
+            .min_by(|a, b| (a[1] - x).abs().total_cmp(&(b[1] - x).abs()))
+            .map(|p| p[2])
+            .expect("trajectory")
+    };
+    assert!(near(-18.0) < -0.3, "below box 1: y = {}", near(-18.0));
+    assert!(near(12.0) > -1.7, "above box 2: y = {}", near(12.0));
+}
+
+#[test]
+fn thesis_transversal_gives_way_to_the_crossing_person() {
+    let r = assert_success("thesis-transversal");
+    // The person crosses y = 0 at x = 0 around t = 98 s: the vehicle slows
+    // down or stops for it, then goes on at cruise speed.
+    let slowest = between(&r, 78.0, 110.0)
+        .map(|p| p[4])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        r.stops > 0 || slowest < 0.2,
+        "no stop and no dip: slowest {slowest} m/s"
+    );
+    let later = between(&r, 120.0, 180.0).map(|p| p[4]).fold(0.0, f64::max);
+    assert!(later > 0.24, "back to cruise: {later}");
+}
+
+#[test]
+fn thesis_longitudinal_steers_round_the_oncoming_person() {
+    let r = assert_success("thesis-longitudinal");
+    let widest = r.trajectory.iter().map(|p| p[2].abs()).fold(0.0, f64::max);
+    assert!(widest > 0.8, "steered aside by {widest} m only");
+}
+
+#[test]
+fn clutter_is_threaded() {
+    assert_success("clutter");
+}
+
+#[test]
+fn three_people_at_once() {
+    assert_success("people");
+}
+
+#[test]
+fn the_u_shaped_bay_does_not_trap_it() {
+    assert_success("u-trap");
+}
+
+#[test]
+fn the_aisle_with_a_pallet_and_a_person() {
+    assert_success("corridor");
+}
+
+#[test]
+fn a_goal_in_a_closed_pen_is_reported_unreachable() {
+    let (r, mission) = run("unreachable");
+    assert_eq!(mission, MissionState::Unreachable, "{}", r.summary());
+    assert!(!r.reached_goal && !r.collided, "{}", r.summary());
+    assert!(r.min_clearance_m >= 0.2, "{}", r.summary());
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run() {
+    let a = run("thesis-transversal").0;
+    let b = run("thesis-transversal").0;
+    assert_eq!(a.trajectory, b.trajectory);
+    assert_eq!(a.tracking, b.tracking);
+    let mut other = scenario("thesis-transversal");
+    other.seed += 1;
+    let c = reference::run(&other, &Params::default(), |_| {})
+        .expect("design")
+        .0;
+    assert_ne!(a.trajectory, c.trajectory, "the seed reaches the noise");
+}
+
+#[test]
+fn agv_sim_writes_the_report_and_says_how_it_went() {
+    let d = TestDomain::new("sim-cli");
+    let dir = std::env::temp_dir().join(format!("agv-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let report = dir.join("report.json");
+    let path = format!(
+        "{}/tests/scenarios/thesis-static.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = d.run(&["sim", &path, "--report", report.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", out.stderr);
+    assert!(
+        out.stdout.contains("thesis-static (sim): goal reached"),
+        "{}",
+        out.stdout
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["format"], 1);
+    assert_eq!(r["mode"], "sim");
+    assert_eq!(r["reached_goal"], true);
+    assert!(
+        r["trajectory"].as_array().unwrap().len() > 1900,
+        "10 Hz over 200 s"
+    );
+
+    let pen = format!(
+        "{}/tests/scenarios/unreachable.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = d.run(&["sim", &pen]);
+    assert_eq!(out.status.code(), Some(2), "goal not reached is exit 2");
+    assert!(
+        out.stdout.contains("[planner: unreachable]"),
+        "{}",
+        out.stdout
+    );
+
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "format = 1\nname = \"x\"\n[agv]\nstart = [0.0, 0.0]\ngoal = [1.0]\n",
+    )
+    .unwrap();
+    let out = d.run(&["sim", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "a bad scenario is exit 1");
+    assert!(out.stderr.contains("line 5"), "names the line: {}", out.stderr);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -83,6 +83,8 @@ pub enum Command {
         /// The scenario file.
         file: std::path::PathBuf,
     },
+    /// Send the planner a goal (world frame, m).
+    Goal(GoalArgs),
     /// Publish drive commands (speed, heading) at a rate: jog the vehicle.
     Drive(DriveArgs),
     /// Drive the thesis' 20 s speed and turn profile (Figs. 5.2-5.6) through
@@ -153,6 +155,9 @@ pub enum RunService {
     /// The tracker: clusters every scan, tracks obstacles with Kalman
     /// filters, publishes the track list.
     Tracker(TrackerArgs),
+    /// The planner: tangent bug round static geometry, the moving-obstacle
+    /// policy for tracked people, goal and arrival; publishes drive commands.
+    Planner(PlannerArgs),
     /// The simulated world of a scenario: it moves the obstacles on the
     /// run's clock and serves an LMS-151 (TCP) and a NAV-200 (pty) that see
     /// it from the plant's true pose.
@@ -163,6 +168,42 @@ pub enum RunService {
     /// A NAV-200 on a pseudo-terminal, locating itself from reflector
     /// bearings around the simulated plant's true pose.
     Nav200Emulator(Nav200EmulatorArgs),
+}
+
+/// `agv run planner`.
+#[derive(Debug, Clone, Args)]
+#[command(
+    after_help = "The goal is the newest on the `goal` topic (agv goal X Y), else --goal, \
+else the scenario's."
+)]
+pub struct PlannerArgs {
+    /// Goal in the world frame, X,Y (m).
+    #[arg(long, value_parser = parse_xy, allow_hyphen_values = true)]
+    pub goal: Option<(f64, f64)>,
+    /// Take cruise speed, top speed, planning range and goal from this
+    /// scenario file (simulation).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<std::path::PathBuf>,
+    /// Vehicle parameters (TOML); default: the thesis vehicle.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
+}
+
+/// `agv goal`.
+#[derive(Debug, Clone, Args)]
+pub struct GoalArgs {
+    /// Goal x in the world frame, m.
+    #[arg(allow_hyphen_values = true)]
+    pub x: f64,
+    /// Goal y in the world frame, m.
+    #[arg(allow_hyphen_values = true)]
+    pub y: f64,
+    /// Reached within this distance, m.
+    #[arg(long, default_value_t = 0.25, value_parser = positive_f64)]
+    pub tolerance: f64,
+    /// How long to wait for a planner to listen.
+    #[arg(long, default_value = "5s", value_parser = parse_duration)]
+    pub wait: Duration,
 }
 
 /// `agv run tracker`.

@@ -2,8 +2,8 @@
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
 use agv::services::{
-    drive, lms151, lms151_emulator, nav200, nav200_emulator, plant, scan_pattern, sim_clock,
-    tracker, wheels, world,
+    drive, lms151, lms151_emulator, nav200, nav200_emulator, planner, plant, scan_pattern,
+    sim_clock, tracker, wheels, world,
 };
 use agv::{profile, tools};
 use clap::Parser;
@@ -27,6 +27,7 @@ fn main() -> ExitCode {
             RunService::Nav200(args) => nav200::run(&cli.common, &args),
             RunService::World(args) => world::run(&cli.common, &args),
             RunService::Tracker(args) => tracker::run(&cli.common, &args),
+            RunService::Planner(args) => planner::run(&cli.common, &args),
             RunService::Nav200Emulator(args) => nav200_emulator::run(&cli.common, &args),
         },
         Command::Topics(args) => tools::topics::run(&cli.common, &args),
@@ -35,6 +36,7 @@ fn main() -> ExitCode {
         Command::Clean(args) => tools::clean::run(&cli.common, &args),
         Command::Profile(args) => profile::run(&args),
         Command::Drive(args) => drive::run(&cli.common, &args),
+        Command::Goal(args) => tools::goal::run(&cli.common, &args),
         Command::Launch(args) => agv::launcher::run(&cli.common, &args),
         Command::Status(args) => tools::status::run(&cli.common, &args),
         Command::Scenario { file } => tools::scenario::run(&file),

@@ -289,21 +289,28 @@ pub fn run(
     Ok((judge.report(wall.elapsed().as_secs_f64()), mission))
 }
 
-/// The planner's settings for a scenario: its cruise speed, top speed and
-/// planning range, the vehicle's footprint and limits.
-pub fn planner_config(scenario: &Scenario, params: &Params) -> PlannerConfig {
+/// The planner's settings for the vehicle: its footprint and limits.
+pub fn vehicle_planner_config(params: &Params) -> PlannerConfig {
     let v = &params.vehicle;
-    let mut config = PlannerConfig {
-        cruise_mps: scenario.cruise_speed.min(v.max_speed_mps),
-        goal_tolerance_m: scenario.goal_tolerance,
-        range_m: scenario.sensors.lms_max_range_m,
-        ..PlannerConfig::default()
-    };
+    let mut config = PlannerConfig::default();
     config.footprint.half_length = v.footprint_length_m / 2.0;
     config.footprint.half_width = v.footprint_width_m / 2.0;
-    config.policy.max_speed_mps = scenario.max_speed.min(v.max_speed_mps);
+    config.cruise_mps = config.cruise_mps.min(v.max_speed_mps);
+    config.policy.max_speed_mps = v.max_speed_mps;
     config.policy.accel_mps2 = v.max_accel_mps2;
     config.policy.decel_mps2 = v.stop_decel_mps2;
     config.policy.turn_rate_radps = v.max_turn_rate_radps;
+    config
+}
+
+/// The planner's settings for a scenario on the vehicle: its cruise speed,
+/// top speed, goal tolerance and planning range.
+pub fn planner_config(scenario: &Scenario, params: &Params) -> PlannerConfig {
+    let v = &params.vehicle;
+    let mut config = vehicle_planner_config(params);
+    config.cruise_mps = scenario.cruise_speed.min(v.max_speed_mps);
+    config.goal_tolerance_m = scenario.goal_tolerance;
+    config.range_m = scenario.sensors.lms_max_range_m;
+    config.policy.max_speed_mps = scenario.max_speed.min(v.max_speed_mps);
     config
 }

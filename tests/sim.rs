@@ -171,6 +171,10 @@ fn agv_sim_writes_the_report_and_says_how_it_went() {
     .unwrap();
     let out = d.run(&["sim", bad.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1), "a bad scenario is exit 1");
-    assert!(out.stderr.contains("line 5"), "names the line: {}", out.stderr);
+    assert!(
+        out.stderr.contains("line 5"),
+        "names the line: {}",
+        out.stderr
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

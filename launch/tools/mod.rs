@@ -1,6 +1,7 @@
 //! Tools that look into a running domain.
 pub mod clean;
 pub mod echo;
+pub mod goal;
 pub mod hz;
 pub mod scenario;
 pub mod sim;

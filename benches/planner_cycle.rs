@@ -39,7 +39,10 @@ fn scan() -> ScanFrame {
         walls: Some([-20.0, -15.0, 40.0, 15.0]),
     };
     let mut s = g.scan_from_origin(1081, 0.25, 20.0, 0.01, &mut Noise::new(7));
-    s.header = Header { seq: 1, stamp_ns: NOW };
+    s.header = Header {
+        seq: 1,
+        stamp_ns: NOW,
+    };
     s.range_max_m = 20.0;
     s
 }
@@ -47,7 +50,10 @@ fn scan() -> ScanFrame {
 fn tracks(n: usize) -> TrackList {
     let mut noise = Noise::new(9);
     let mut list = TrackList {
-        header: Header { seq: 1, stamp_ns: NOW },
+        header: Header {
+            seq: 1,
+            stamp_ns: NOW,
+        },
         count: n as u32,
         ..TrackList::default()
     };
@@ -76,7 +82,10 @@ fn tracks(n: usize) -> TrackList {
 fn planner_cycle(c: &mut Criterion) {
     let scan = scan();
     let pose = FusedPose {
-        header: Header { seq: 1, stamp_ns: NOW },
+        header: Header {
+            seq: 1,
+            stamp_ns: NOW,
+        },
         v_mps: 0.25,
         status: PoseStatus::Tracking.into(),
         ..FusedPose::default()

@@ -361,6 +361,19 @@ pub struct LaunchArgs {
     /// The launch file.
     #[arg(default_value = "launch/sim.toml")]
     pub file: std::path::PathBuf,
+    /// The scenario to run (fills `{scenario}` and `{start}` in the launch
+    /// file; default: the file's `launch.scenario`). With a scenario on the
+    /// simulated clock the launcher ends the run when the goal is reached
+    /// (exit 0), found unreachable or the time limit passes (exit 2).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<std::path::PathBuf>,
+    /// Simulated seconds per wall second (fills `{time_scale}`; default:
+    /// the file's `launch.time_scale`).
+    #[arg(long, value_parser = positive_f64)]
+    pub time_scale: Option<f64>,
+    /// Where the world writes the run report (fills `{report}`).
+    #[arg(long, value_name = "FILE", default_value = "agv-report.json")]
+    pub report: std::path::PathBuf,
 }
 
 /// `agv run wheels`.

@@ -16,7 +16,8 @@
 //!   the domain's shared memory.
 use crate::cli::{Common, LaunchArgs};
 use crate::exit::{self, Failure, Outcome};
-use crate::launchfile::{LaunchSpec, ServiceSpec};
+use crate::launchfile::{LaunchSpec, Placeholders, ServiceSpec};
+use crate::mission::{End, MissionWatch};
 use crate::spawn::{signal_group, spawn};
 use crate::supervise::{Decision, RestartTracker, Stopped};
 use agv_shared::clock::{Clock, MonotonicClock, Stamp};
@@ -59,9 +60,37 @@ struct Supervised {
 
 /// Runs the launch file until SIGINT/SIGTERM or an escalation.
 pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
-    let spec = LaunchSpec::load(&args.file).map_err(exit::config)?;
+    let loaded = LaunchSpec::load(&args.file).map_err(exit::config)?;
+    let scenario_path = args
+        .scenario
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .or(loaded.scenario.clone());
+    let scenario = match &scenario_path {
+        Some(p) => Some(agv_sim::Scenario::load(std::path::Path::new(p)).map_err(exit::config)?),
+        None => None,
+    };
+    let placeholders = Placeholders {
+        scenario: scenario_path.clone(),
+        time_scale: Some(args.time_scale.unwrap_or(loaded.time_scale)),
+        start: scenario
+            .as_ref()
+            .map(|s| (s.start[0], s.start[1], s.start_heading_rad.to_degrees())),
+        report: Some(args.report.display().to_string()),
+    };
+    let spec = loaded
+        .expand(&args.file, &placeholders)
+        .map_err(exit::config)?;
     let domain = Domain::new(&common.domain).map_err(exit::config)?;
     let node = domain.node("launcher").map_err(exit::runtime)?;
+    // A simulated mission ends on its own; a vehicle runs until stopped.
+    let mut mission = match &scenario {
+        Some(s) if spec.clock == "sim" => {
+            Some(MissionWatch::new(&node, s.goal, s.time_limit_s).map_err(exit::runtime)?)
+        }
+        _ => None,
+    };
+    let mut ended: Option<End> = None;
     let heartbeats = Subscriber::polling(&node, &topics::HEARTBEAT).map_err(exit::runtime)?;
     let mut stop = Publisher::new(&node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
     let wheels = Subscriber::polling(&node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
@@ -188,9 +217,18 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         if escalated.is_some() {
             break;
         }
+        if let Some(watch) = &mut mission {
+            ended = watch.poll().map_err(exit::runtime)?;
+            if let Some(end) = ended {
+                watch.finish();
+                tracing::info!(?end, "mission over");
+                break;
+            }
+        }
     }
 
     shutdown(&mut services, &mut stop, &wheels, spec.shutdown_timeout);
+    drop(mission);
     drop(own_beat);
     drop(heartbeats);
     drop(wheels);
@@ -199,11 +237,45 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     if let Err(e) = domain.clean(true) {
         tracing::warn!("cleaning the domain: {e}");
     }
-    match escalated {
-        Some(name) => Err(Failure::Runtime(anyhow::anyhow!(
+    if let Some(name) = escalated {
+        return Err(Failure::Runtime(anyhow::anyhow!(
             "{name} exceeded its restart limit; the system was stopped"
-        ))),
+        )));
+    }
+    match ended {
         None => Ok(()),
+        Some(end) => mission_outcome(end, &args.report),
+    }
+}
+
+/// Exit 0 when the world's report says the goal was reached without a
+/// collision; the report's summary either way.
+fn mission_outcome(end: End, report: &std::path::Path) -> Outcome {
+    let text = std::fs::read_to_string(report).map_err(|e| {
+        exit::runtime(anyhow::anyhow!(
+            "reading the report {}: {e}",
+            report.display()
+        ))
+    })?;
+    let r: agv_sim::judge::Report = serde_json::from_str(&text)
+        .map_err(|e| exit::runtime(anyhow::anyhow!("the report {}: {e}", report.display())))?;
+    println!("{} [report: {}]", r.summary(), report.display());
+    if end == End::Arrived && r.reached_goal && !r.collided {
+        Ok(())
+    } else {
+        Err(Failure::Runtime(anyhow::anyhow!(
+            "mission ended {end:?}: goal {}, {}",
+            if r.reached_goal {
+                "reached"
+            } else {
+                "not reached"
+            },
+            if r.collided {
+                "collided"
+            } else {
+                "no collision"
+            }
+        )))
     }
 }
 

@@ -272,6 +272,74 @@ impl LaunchSpec {
     }
 }
 
+/// Values for the `{name}` placeholders a service's `run` may contain, so
+/// one launch file serves every scenario and time-scale.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Placeholders {
+    /// `{scenario}`: the scenario file.
+    pub scenario: Option<String>,
+    /// `{time_scale}`.
+    pub time_scale: Option<f64>,
+    /// `{start}`: the scenario's start as X,Y,HEADING_DEG.
+    pub start: Option<(f64, f64, f64)>,
+    /// `{report}`: where the run report goes.
+    pub report: Option<String>,
+}
+
+impl LaunchSpec {
+    /// The spec with every placeholder in the services' arguments filled
+    /// in; an unknown placeholder or one without a value is an error that
+    /// names the service.
+    pub fn expand(&self, file: &Path, values: &Placeholders) -> Result<Self, LaunchError> {
+        let mut out = self.clone();
+        for service in &mut out.services {
+            for arg in &mut service.run {
+                *arg = expand_arg(arg, values).map_err(|reason| LaunchError {
+                    file: file.to_owned(),
+                    key: format!("service.{}.run", service.name),
+                    reason,
+                })?;
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn expand_arg(arg: &str, values: &Placeholders) -> Result<String, String> {
+    let mut out = String::with_capacity(arg.len());
+    let mut rest = arg;
+    while let Some(open) = rest.find('{') {
+        out.push_str(&rest[..open]);
+        let close = rest[open..]
+            .find('}')
+            .ok_or_else(|| format!("unclosed placeholder in {arg:?}"))?;
+        let name = &rest[open + 1..open + close];
+        let missing =
+            || format!("{{{name}}} has no value: give a scenario (--scenario or launch.scenario)");
+        let value = match name {
+            "scenario" => values.scenario.clone().ok_or_else(missing)?,
+            "time_scale" => values
+                .time_scale
+                .map(|t| t.to_string())
+                .ok_or_else(missing)?,
+            "start" => values
+                .start
+                .map(|(x, y, h)| format!("{x},{y},{h}"))
+                .ok_or_else(missing)?,
+            "report" => values.report.clone().ok_or_else(missing)?,
+            other => {
+                return Err(format!(
+                    "unknown placeholder {{{other}}} (known: {{scenario}}, {{time_scale}}, {{start}}, {{report}})"
+                ));
+            }
+        };
+        out.push_str(&value);
+        rest = &rest[open + close + 1..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
 /// Dependencies first, otherwise file order; the name in a cycle on error.
 fn start_order(mut pending: Vec<ServiceSpec>) -> Result<Vec<ServiceSpec>, String> {
     let mut ordered: Vec<ServiceSpec> = Vec::with_capacity(pending.len());
@@ -290,6 +358,38 @@ fn start_order(mut pending: Vec<ServiceSpec>) -> Result<Vec<ServiceSpec>, String
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn placeholders_are_filled_and_unknown_or_empty_ones_refused() {
+        let values = Placeholders {
+            scenario: Some("s.toml".into()),
+            time_scale: Some(20.0),
+            start: Some((-25.0, 0.0, 0.0)),
+            report: None,
+        };
+        assert_eq!(
+            expand_arg("--start={start}", &values).as_deref(),
+            Ok("--start=-25,0,0")
+        );
+        assert_eq!(expand_arg("{scenario}", &values).as_deref(), Ok("s.toml"));
+        assert_eq!(expand_arg("{time_scale}x", &values).as_deref(), Ok("20x"));
+        assert!(
+            expand_arg("{report}", &values)
+                .unwrap_err()
+                .contains("no value")
+        );
+        assert!(
+            expand_arg("{sceanrio}", &values)
+                .unwrap_err()
+                .contains("unknown")
+        );
+        assert!(
+            expand_arg("{scenario", &values)
+                .unwrap_err()
+                .contains("unclosed")
+        );
+        assert_eq!(expand_arg("plain", &values).as_deref(), Ok("plain"));
+    }
 
     fn parse(text: &str) -> Result<LaunchSpec, LaunchError> {
         LaunchSpec::from_toml(text, Path::new("l.toml"))

@@ -8,6 +8,7 @@ pub mod context;
 pub mod exit;
 pub mod launcher;
 pub mod launchfile;
+pub mod mission;
 pub mod profile;
 pub mod reference;
 pub mod rt;

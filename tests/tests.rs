@@ -12,6 +12,8 @@ mod ipc;
 mod launcher;
 /// The LMS-151 driver against its emulator over real TCP.
 mod lms151;
+/// `agv launch` drives a scenario to its goal like `agv sim` does.
+mod mission;
 /// The NAV-200 driver against its emulator over a pseudo-terminal.
 mod nav200;
 /// The reference simulation (`agv sim`) on the thesis scenarios and ours.

@@ -54,6 +54,12 @@ impl TestDomain {
 
     /// Runs `agv <args>` to completion (bounded by the watchdog).
     pub fn run(&self, args: &[&str]) -> Finished {
+        self.run_within(args, WATCHDOG)
+    }
+
+    /// Runs `agv <args>` to completion, bounded by `limit`: for whole
+    /// missions, which take longer than one tool call.
+    pub fn run_within(&self, args: &[&str], limit: Duration) -> Finished {
         let mut child = self
             .command(args)
             .stdout(Stdio::piped())
@@ -64,7 +70,7 @@ impl TestDomain {
         let stderr = child.stderr.take().expect("stderr");
         let out = std::thread::spawn(move || std::io::read_to_string(stdout).unwrap_or_default());
         let err = std::thread::spawn(move || std::io::read_to_string(stderr).unwrap_or_default());
-        let status = reap_within_watchdog(child, &format!("agv {args:?}"));
+        let status = reap_within(child, &format!("agv {args:?}"), limit);
         Finished {
             status,
             stdout: out.join().unwrap_or_default(),
@@ -184,8 +190,12 @@ impl TestDomain {
 
 /// Waits for `child` to exit; kills it and panics (naming `what`) after the
 /// watchdog.
-fn reap_within_watchdog(mut child: Child, what: &str) -> ExitStatus {
-    let deadline = Instant::now() + WATCHDOG;
+fn reap_within_watchdog(child: Child, what: &str) -> ExitStatus {
+    reap_within(child, what, WATCHDOG)
+}
+
+fn reap_within(mut child: Child, what: &str, limit: Duration) -> ExitStatus {
+    let deadline = Instant::now() + limit;
     loop {
         if let Some(status) = child.try_wait().expect("wait") {
             return status;
@@ -193,7 +203,7 @@ fn reap_within_watchdog(mut child: Child, what: &str) -> ExitStatus {
         if Instant::now() > deadline {
             let _ = child.kill();
             let _ = child.wait();
-            panic!("{what} did not exit within {WATCHDOG:?}");
+            panic!("{what} did not exit within {limit:?}");
         }
         std::thread::sleep(Duration::from_millis(5));
     }

@@ -2,7 +2,7 @@
 //! axle midpoint) with every obstacle and wall, minimum clearance, goal
 //! reached, time limit, and the run report of SCENARIOS.md.
 use crate::scenario::{Scenario, Shape};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Trajectory samples per second in the report.
 pub const TRAJECTORY_HZ: f64 = 10.0;
@@ -12,7 +12,7 @@ const MOVING_MPS: f64 = 0.02;
 const REST_MPS: f64 = 0.005;
 
 /// The run report (format 1).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Report {
     /// Always 1.
     pub format: u32,

@@ -4,7 +4,7 @@
 //! (confirmed tracks far from every obstacle).
 use crate::scenario::{Obstacle, Shape};
 use agv_shared::msg::{TrackList, TrackState};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A track farther than this from an obstacle's centre does not follow it, m.
 pub const MATCH_DISTANCE_M: f64 = 1.0;
@@ -12,7 +12,7 @@ pub const MATCH_DISTANCE_M: f64 = 1.0;
 const SETTLE_S: f32 = 1.0;
 
 /// The report's `"tracking"` object.
-#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct TrackingReport {
     /// RMS position error over moving obstacles, m.
     pub position_rmse_m: Option<f64>,

@@ -1,0 +1,85 @@
+//! The whole system as separate processes over iceoryx2 (`agv launch` with
+//! `launch/sim.toml`) drives a scenario to its goal, exits 0, writes the
+//! run report, and drives the way the in-process reference simulation does
+//! (the thesis' simulation-versus-experiment check, Figs. 5.17-5.21).
+use crate::util::harness::{TestDomain, free_port};
+use agv_sim::judge::Report;
+use std::time::Duration;
+
+/// Position on a trajectory ([t, x, y, ...] at 10 Hz) at time `t`.
+fn at(trajectory: &[[f64; 6]], t: f64) -> Option<[f64; 2]> {
+    let i = trajectory.partition_point(|p| p[0] < t);
+    let (a, b) = (trajectory.get(i.checked_sub(1)?)?, trajectory.get(i)?);
+    let w = if b[0] > a[0] {
+        (t - a[0]) / (b[0] - a[0])
+    } else {
+        0.0
+    };
+    Some([a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])])
+}
+
+#[test]
+fn launch_reaches_the_goal_and_drives_like_the_reference_simulation() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let d = TestDomain::new("mission");
+    let dir = std::env::temp_dir().join(format!("agv-mission-{}", d.name));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The shipped launch file with this test's own port and pty link.
+    let port = free_port();
+    let launch = std::fs::read_to_string(format!("{root}/launch/sim.toml"))
+        .unwrap()
+        .replace("127.0.0.1:2111", &format!("127.0.0.1:{port}"))
+        .replace("/tmp/agv-nav200", dir.join("nav200").to_str().unwrap());
+    let launch_file = dir.join("sim.toml");
+    std::fs::write(&launch_file, launch).unwrap();
+    let scenario = format!("{root}/tests/scenarios/launch-short.toml");
+    let report = dir.join("launch.json");
+    let out = d.run_within(
+        &[
+            "launch",
+            launch_file.to_str().unwrap(),
+            "--scenario",
+            &scenario,
+            "--report",
+            report.to_str().unwrap(),
+        ],
+        Duration::from_secs(150),
+    );
+    assert!(out.status.success(), "{}\n{}", out.stdout, out.stderr);
+    let launched: Report =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(launched.mode, "launch");
+    assert!(
+        launched.reached_goal && !launched.collided,
+        "{}",
+        launched.summary()
+    );
+    assert!(
+        out.stdout.contains("launch-short (launch): goal reached"),
+        "{}",
+        out.stdout
+    );
+
+    let sim_report = dir.join("sim.json");
+    let sim = d.run(&["sim", &scenario, "--report", sim_report.to_str().unwrap()]);
+    assert!(sim.status.success(), "{}", sim.stderr);
+    let reference: Report =
+        serde_json::from_str(&std::fs::read_to_string(&sim_report).unwrap()).unwrap();
+    // Same path: within 0.5 m at every time both were driving.
+    let end = launched.sim_time_s.min(reference.sim_time_s);
+    let mut worst = 0.0f64;
+    let mut t = 0.0;
+    while t < end {
+        if let (Some(a), Some(b)) = (at(&launched.trajectory, t), at(&reference.trajectory, t)) {
+            worst = worst.max((a[0] - b[0]).hypot(a[1] - b[1]));
+        }
+        t += 0.5;
+    }
+    assert!(
+        worst < 0.5,
+        "launch and sim trajectories {worst:.2} m apart"
+    );
+    assert!(end > 40.0, "both ran the mission: {end} s");
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(d.leftovers().is_empty(), "{:?}", d.leftovers());
+}

@@ -101,12 +101,15 @@ impl FreeSpace {
             };
             let reach = (half / bin_width).ceil() as isize + 1;
             let centre = self.bin(angle) as isize;
+            // Bin j's heading relative to the point, without wrapping in
+            // the inner loop (|delta| stays well below pi).
+            let offset = wrap(self.heading(centre as usize) - angle);
             for j in -reach..=reach {
                 let k = (centre + j).rem_euclid(n as isize) as usize;
                 if !self.known[k] {
                     continue;
                 }
-                let delta = wrap(self.heading(k) - angle);
+                let delta = offset + j as f64 * bin_width;
                 if delta.abs() > half {
                     continue;
                 }

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 /// Topics, for the help texts (a test keeps this in step with the registry).
 pub const TOPICS_HELP: &str = "Topics: scan/front, pose/nav, pose/fused, pose/true, tracks, goal, drive/command, \
-wheels/state, motor/command, motor/feedback, heartbeat, clock";
+wheels/state, motor/command, motor/feedback, heartbeat, launcher/state, clock";
 
 const EXAMPLES: &str = "\
 Examples:

@@ -18,11 +18,14 @@ use crate::cli::{Common, LaunchArgs};
 use crate::exit::{self, Failure, Outcome};
 use crate::launchfile::{LaunchSpec, Placeholders, ServiceSpec};
 use crate::mission::{End, MissionWatch};
+use crate::sd_notify::Notifier;
 use crate::spawn::{signal_group, spawn};
 use crate::supervise::{Decision, RestartTracker, Stopped};
 use agv_shared::clock::{Clock, MonotonicClock, Stamp};
 use agv_shared::domain::Domain;
-use agv_shared::msg::{DriveCommand, DriveMode, Heartbeat};
+use agv_shared::msg::{
+    DriveCommand, DriveMode, Heartbeat, LauncherState, SUPERVISED_CAPACITY, SupervisedPhase,
+};
 use agv_shared::topics;
 use agv_shared::transport::{Publisher, Subscriber, cleanup_dead_nodes};
 use std::process::Child;
@@ -91,11 +94,15 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         _ => None,
     };
     let mut ended: Option<End> = None;
+    let mut systemd = Notifier::from_env();
+    let mut next_status = Instant::now();
     let heartbeats = Subscriber::polling(&node, &topics::HEARTBEAT).map_err(exit::runtime)?;
     let mut stop = Publisher::new(&node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
     let wheels = Subscriber::polling(&node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
     let mut own_beat =
         agv_shared::heartbeat::HeartbeatSender::new(&node, "launcher").map_err(exit::runtime)?;
+    let mut state_out = Publisher::new(&node, &topics::LAUNCHER_STATE).map_err(exit::runtime)?;
+    let mut state = Box::<LauncherState>::default();
     let mut ticks = 0u64;
     let mut services: Vec<Supervised> = spec
         .services
@@ -206,6 +213,30 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             };
         }
         ticks += 1;
+        let running = services
+            .iter()
+            .filter(|s| matches!(s.phase, Phase::Up { .. }))
+            .count();
+        let expected = services
+            .iter()
+            .filter(|s| !matches!(s.phase, Phase::Done))
+            .count();
+        let total_restarts: u32 = services.iter().map(|s| s.restarts).sum();
+        let summary = format!("{running}/{expected} services up, {total_restarts} restart(s)");
+        if running == expected && expected > 0 {
+            systemd.ready(&summary);
+        }
+        if escalated.is_none() {
+            systemd.watchdog();
+        }
+        if now >= next_status {
+            next_status = now + Duration::from_secs(1);
+            systemd.status(&summary);
+        }
+        if ticks.is_multiple_of(20) {
+            fill_state(&services, escalated.is_some(), &mut state);
+            let _ = state_out.publish(*state, MonotonicClock.now());
+        }
         let restarts: u32 = services.iter().map(|s| s.restarts).sum();
         // Its error counter carries the restarts, for `agv status`.
         let _ = own_beat.beat(
@@ -227,8 +258,17 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         }
     }
 
+    systemd.stopping(
+        match (&escalated, ended) {
+            (Some(name), _) => format!("stopping: {name} exceeded its restart limit"),
+            (None, Some(end)) => format!("stopping: mission over ({end:?})"),
+            (None, None) => "stopping".to_owned(),
+        }
+        .as_str(),
+    );
     shutdown(&mut services, &mut stop, &wheels, spec.shutdown_timeout);
     drop(mission);
+    drop(state_out);
     drop(own_beat);
     drop(heartbeats);
     drop(wheels);
@@ -245,6 +285,27 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     match ended {
         None => Ok(()),
         Some(end) => mission_outcome(end, &args.report),
+    }
+}
+
+/// The supervision state as the `launcher/state` sample.
+fn fill_state(services: &[Supervised], escalated: bool, out: &mut LauncherState) {
+    out.count = services.len().min(SUPERVISED_CAPACITY) as u32;
+    out.escalated = u8::from(escalated);
+    for (slot, s) in out.services.iter_mut().zip(services) {
+        let (phase, pid) = match &s.phase {
+            Phase::Waiting { .. } => (SupervisedPhase::Waiting, 0),
+            Phase::Starting { child, .. } => (SupervisedPhase::Starting, child.id()),
+            Phase::Up { child, .. } => (SupervisedPhase::Up, child.id()),
+            Phase::Done => (SupervisedPhase::Done, 0),
+        };
+        *slot = agv_shared::msg::Supervised {
+            pid,
+            restarts: s.restarts,
+            phase: phase.into(),
+            critical: u8::from(s.spec.critical),
+            ..agv_shared::msg::Supervised::named(&s.spec.name)
+        };
     }
 }
 

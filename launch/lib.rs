@@ -12,6 +12,7 @@ pub mod mission;
 pub mod profile;
 pub mod reference;
 pub mod rt;
+pub mod sd_notify;
 pub mod services;
 pub mod spawn;
 pub mod supervise;

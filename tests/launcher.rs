@@ -91,6 +91,18 @@ fn launcher_restarts_dead_and_hung_services_and_escalates_past_the_limit() {
         doc["launcher"]["restarts"].as_u64().expect("restarts") >= 1,
         "{doc}"
     );
+    // Per service, from the launcher's own state: the wheel loop came back
+    // once, the plant never left.
+    let entry = |name: &str| {
+        listed
+            .iter()
+            .find(|s| s["name"] == name)
+            .unwrap_or_else(|| panic!("{name} listed: {doc}"))
+            .clone()
+    };
+    assert_eq!(entry("wheels")["restarts"], 1, "{doc}");
+    assert_eq!(entry("wheels")["supervised"], "up", "{doc}");
+    assert_eq!(entry("plant")["restarts"], 0, "{doc}");
 
     // SIGSTOP the scan pattern: found hung, killed, restarted.
     let pattern = pids["scan-pattern"];
@@ -140,5 +152,62 @@ fn sigterm_stops_everything_and_cleans_the_domain() {
     sut.signal_and_reap(beats_pid, libc::SIGKILL);
     let _ = sut.run(&["clean"]);
     assert_eq!(sut.leftovers(), Vec::<std::path::PathBuf>::new());
+    let _ = std::fs::remove_file(&file);
+}
+
+/// Under systemd (`Type=notify`): READY=1 once every service is up, STATUS=
+/// lines, WATCHDOG=1 at half the watchdog period, STOPPING=1 on SIGTERM.
+#[test]
+fn systemd_hears_ready_status_watchdog_and_stopping() {
+    use std::os::unix::net::UnixDatagram;
+    let mut sut = TestDomain::new("launcher-sd");
+    let file = std::env::temp_dir().join(format!("{}.launch.toml", sut.name));
+    std::fs::write(&file, LAUNCH).expect("launch file");
+    let socket_path = std::env::temp_dir().join(format!("{}.notify", sut.name));
+    let _ = std::fs::remove_file(&socket_path);
+    let socket = UnixDatagram::bind(&socket_path).expect("notify socket");
+    socket.set_read_timeout(Some(WATCHDOG)).unwrap();
+    let launcher = sut.spawn_with_env(
+        &["launch", &file.to_string_lossy()],
+        &[
+            ("NOTIFY_SOCKET", socket_path.to_str().unwrap()),
+            ("WATCHDOG_USEC", "400000"),
+        ],
+    );
+    let mut messages: Vec<String> = Vec::new();
+    let mut buf = [0u8; 512];
+    let started = Instant::now();
+    let mut watchdogs_after_ready = 0;
+    while watchdogs_after_ready < 3 {
+        let n = socket
+            .recv(&mut buf)
+            .expect("a notification within the watchdog");
+        let text = String::from_utf8_lossy(&buf[..n]).into_owned();
+        if messages.iter().any(|m| m.starts_with("READY=1")) && text == "WATCHDOG=1" {
+            watchdogs_after_ready += 1;
+        }
+        messages.push(text);
+        assert!(started.elapsed() < WATCHDOG, "{messages:?}");
+    }
+    let ready = messages
+        .iter()
+        .find(|m| m.starts_with("READY=1"))
+        .expect("READY=1");
+    assert!(ready.contains("STATUS=3/3 services up"), "{ready}");
+    assert!(
+        messages.iter().any(|m| m.starts_with("STATUS=")),
+        "{messages:?}"
+    );
+    let status = sut.signal_and_reap(launcher.pid, libc::SIGTERM);
+    assert!(status.success(), "{status:?}");
+    let mut stopping = false;
+    socket
+        .set_read_timeout(Some(Duration::from_millis(200)))
+        .unwrap();
+    while let Ok(n) = socket.recv(&mut buf) {
+        stopping |= String::from_utf8_lossy(&buf[..n]).starts_with("STOPPING=1");
+    }
+    assert!(stopping, "STOPPING=1 on SIGTERM");
+    let _ = std::fs::remove_file(&socket_path);
     let _ = std::fs::remove_file(&file);
 }

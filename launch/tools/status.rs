@@ -1,11 +1,13 @@
 //! `agv status`: which services of the domain are alive, from their
-//! heartbeats (pid, state, heartbeat age, counters). The launcher beats too
-//! (as `launcher`; its error counter is the number of restarts it made).
+//! heartbeats (pid, state, heartbeat age, counters), and from the
+//! launcher's `launcher/state` what it supervises: restarts per service,
+//! and the services that should run but do not beat (waiting, starting,
+//! given up). The launcher beats too, as `launcher`.
 use crate::cli::{Common, StatusArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::MonotonicClock;
-use agv_shared::msg::{Heartbeat, ServiceState};
+use agv_shared::msg::{Heartbeat, LauncherState, ServiceState, Supervised, SupervisedPhase};
 use agv_shared::topics;
 use agv_shared::transport::Subscriber;
 use serde::Serialize;
@@ -20,16 +22,24 @@ struct ServiceLine {
     name: String,
     pid: u32,
     state: String,
-    heartbeat_age_ms: f64,
+    /// None: no heartbeat heard.
+    heartbeat_age_ms: Option<f64>,
     cycles: u64,
     errors: u64,
+    /// None: not supervised by a launcher.
+    restarts: Option<u32>,
+    /// The launcher's phase for it.
+    supervised: Option<String>,
 }
 
 /// Listens for heartbeats and prints one line per service.
 pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
     let ctx = Context::open(common, "agv-status")?;
     let beats = Subscriber::polling(&ctx.node, &topics::HEARTBEAT).map_err(exit::runtime)?;
+    let supervision =
+        Subscriber::polling(&ctx.node, &topics::LAUNCHER_STATE).map_err(exit::runtime)?;
     let mut latest: BTreeMap<String, Heartbeat> = BTreeMap::new();
+    let mut launcher: Option<LauncherState> = None;
     let until = Instant::now() + LISTEN;
     while Instant::now() < until {
         beats
@@ -37,27 +47,62 @@ pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
                 latest.insert(b.service_name(), *b);
             })
             .map_err(exit::runtime)?;
+        if let Some(s) = supervision.poll_latest().map_err(exit::runtime)? {
+            launcher = Some(s);
+        }
         if ctx.node.wait(Duration::from_millis(10)).is_err() {
             break;
         }
     }
     let now = MonotonicClock::now_ns();
-    let lines: Vec<ServiceLine> = latest
+    let supervised: BTreeMap<String, Supervised> = launcher
+        .iter()
+        .flat_map(|l| l.services().iter().map(|s| (s.name(), *s)))
+        .collect();
+    let mut lines: Vec<ServiceLine> = latest
         .into_iter()
-        .map(|(name, b)| ServiceLine {
-            name,
-            pid: b.pid,
-            state: ServiceState::try_from(b.state).map_or("invalid".into(), |s| s.as_str().into()),
-            heartbeat_age_ms: now.saturating_sub(b.wall_ns) as f64 * 1e-6,
-            cycles: b.cycles,
-            errors: b.errors,
+        .map(|(name, b)| {
+            let entry = supervised.get(&name);
+            ServiceLine {
+                pid: b.pid,
+                state: ServiceState::try_from(b.state)
+                    .map_or("invalid".into(), |s| s.as_str().into()),
+                heartbeat_age_ms: Some(now.saturating_sub(b.wall_ns) as f64 * 1e-6),
+                cycles: b.cycles,
+                errors: b.errors,
+                restarts: entry.map(|e| e.restarts),
+                supervised: entry.map(phase_name),
+                name,
+            }
         })
         .collect();
+    // Supervised but silent: waiting for a dependency, restarting, or given up.
+    for (name, entry) in &supervised {
+        if !lines.iter().any(|l| &l.name == name) {
+            lines.push(ServiceLine {
+                name: name.clone(),
+                pid: entry.pid,
+                state: "down".into(),
+                heartbeat_age_ms: None,
+                cycles: 0,
+                errors: 0,
+                restarts: Some(entry.restarts),
+                supervised: Some(phase_name(entry)),
+            });
+        }
+    }
+    lines.sort_by(|a, b| a.name.cmp(&b.name));
     if args.json {
-        let (launcher, services): (Vec<_>, Vec<_>) =
+        let (launcher_line, services): (Vec<_>, Vec<_>) =
             lines.into_iter().partition(|l| l.name == "launcher");
         let doc = serde_json::json!({
-            "launcher": launcher.first().map(|l| serde_json::json!({"pid": l.pid, "state": l.state, "restarts": l.errors, "heartbeat_age_ms": l.heartbeat_age_ms})),
+            "launcher": launcher_line.first().map(|l| serde_json::json!({
+                "pid": l.pid,
+                "state": l.state,
+                "restarts": l.errors,
+                "heartbeat_age_ms": l.heartbeat_age_ms,
+                "escalated": launcher.map(|s| s.escalated != 0),
+            })),
             "services": services,
         });
         println!("{doc}");
@@ -68,15 +113,23 @@ pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
         );
     } else {
         println!(
-            "{:<16} {:>7} {:<9} {:>8} {:>10} {:>7}",
-            "SERVICE", "PID", "STATE", "AGE ms", "CYCLES", "ERRORS"
+            "{:<16} {:>7} {:<9} {:>8} {:>10} {:>7} {:>8}",
+            "SERVICE", "PID", "STATE", "AGE ms", "CYCLES", "ERRORS", "RESTARTS"
         );
         for l in &lines {
+            let age = l
+                .heartbeat_age_ms
+                .map_or("-".to_owned(), |a| format!("{a:.0}"));
+            let restarts = l.restarts.map_or("-".to_owned(), |r| r.to_string());
             println!(
-                "{:<16} {:>7} {:<9} {:>8.0} {:>10} {:>7}",
-                l.name, l.pid, l.state, l.heartbeat_age_ms, l.cycles, l.errors
+                "{:<16} {:>7} {:<9} {:>8} {:>10} {:>7} {:>8}",
+                l.name, l.pid, l.state, age, l.cycles, l.errors, restarts
             );
         }
     }
     Ok(())
+}
+
+fn phase_name(entry: &Supervised) -> String {
+    SupervisedPhase::try_from(entry.phase).map_or("invalid".into(), |p| p.as_str().into())
 }

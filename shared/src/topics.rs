@@ -114,6 +114,14 @@ pub const HEARTBEAT: Topic<Heartbeat> = Topic::new(
         notify: true,
     },
 );
+/// The launcher's supervision state (pids, phases, restarts), 10 Hz.
+pub const LAUNCHER_STATE: Topic<LauncherState> = Topic::new(
+    "launcher/state",
+    Qos {
+        notify: false,
+        ..SENSOR
+    },
+);
 /// Simulated time.
 pub const CLOCK: Topic<ClockTick> = Topic::new(
     "clock",
@@ -162,6 +170,7 @@ all_topics!(
     MOTOR_COMMAND,
     MOTOR_FEEDBACK,
     HEARTBEAT,
+    LAUNCHER_STATE,
     CLOCK,
 );
 

@@ -81,8 +81,16 @@ impl TestDomain {
     /// Starts `agv <args>` in the background; its stdout lines arrive on the
     /// returned receiver. Killed when the domain is dropped.
     pub fn spawn(&mut self, args: &[&str]) -> Spawned {
-        let mut child = self
-            .command(args)
+        self.spawn_with_env(args, &[])
+    }
+
+    /// Like [`TestDomain::spawn`], with extra environment variables.
+    pub fn spawn_with_env(&mut self, args: &[&str], env: &[(&str, &str)]) -> Spawned {
+        let mut command = self.command(args);
+        for (k, v) in env {
+            command.env(k, v);
+        }
+        let mut child = command
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()

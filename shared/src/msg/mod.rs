@@ -14,6 +14,7 @@ mod fused_pose;
 mod goal;
 mod header;
 mod heartbeat;
+mod launcher_state;
 mod motor_command;
 mod motor_feedback;
 mod nav_pose;
@@ -27,6 +28,9 @@ pub use fused_pose::{FusedPose, PoseStatus};
 pub use goal::Goal;
 pub use header::Header;
 pub use heartbeat::{HEARTBEAT_NAME_CAPACITY, Heartbeat, ServiceState};
+pub use launcher_state::{
+    LauncherState, SUPERVISED_CAPACITY, SUPERVISED_NAME_CAPACITY, Supervised, SupervisedPhase,
+};
 pub use motor_command::MotorCommand;
 pub use motor_feedback::MotorFeedback;
 pub use nav_pose::{NavPose, NavStatus};
@@ -136,6 +140,8 @@ mod tests {
         assert_layout::<Goal>(48, 8);
         assert_layout::<Heartbeat>(80, 8);
         assert_layout::<ClockTick>(40, 8);
+        assert_layout::<LauncherState>(1560, 8);
+        assert_eq!(size_of::<Supervised>(), 48);
         assert_eq!(size_of::<Track>(), 128);
         assert_eq!(align_of::<Track>(), 4);
     }
@@ -153,6 +159,7 @@ mod tests {
         assert_eq!(offset_of!(Goal, header), 0);
         assert_eq!(offset_of!(Heartbeat, header), 0);
         assert_eq!(offset_of!(ClockTick, header), 0);
+        assert_eq!(offset_of!(LauncherState, header), 0);
     }
 
     #[test]
@@ -169,6 +176,7 @@ mod tests {
             Goal::TYPE_NAME,
             Heartbeat::TYPE_NAME,
             ClockTick::TYPE_NAME,
+            LauncherState::TYPE_NAME,
         ];
         for name in names {
             assert!(name.starts_with("agv::"), "{name}");

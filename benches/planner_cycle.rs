@@ -88,6 +88,7 @@ fn planner_cycle(c: &mut Criterion) {
         },
         v_mps: 0.25,
         status: PoseStatus::Tracking.into(),
+        last_nav_stamp_ns: NOW,
         ..FusedPose::default()
     };
     let goal = Goal {

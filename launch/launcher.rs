@@ -59,6 +59,8 @@ struct Supervised {
     phase: Phase,
     tracker: RestartTracker,
     restarts: u32,
+    /// When it last exited or was declared hung, CLOCK_MONOTONIC ns.
+    last_exit_ns: u64,
 }
 
 /// Runs the launch file until SIGINT/SIGTERM or an escalation.
@@ -114,6 +116,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             },
             tracker: RestartTracker::new(s.restart),
             restarts: 0,
+            last_exit_ns: 0,
         })
         .collect();
     tracing::info!(file = %args.file.display(), domain = domain.name(), services = services.len(), "launching");
@@ -132,6 +135,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             .filter(|s| matches!(s.phase, Phase::Up { .. }))
             .map(|s| s.spec.name.clone())
             .collect();
+        let phases_before: Vec<(u8, u32)> = services.iter().map(phase_code).collect();
         for s in &mut services {
             let name = s.spec.name.clone();
             let heard = beats.contains(&name);
@@ -142,6 +146,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
                 _ => None,
             };
             if let Some(status) = exited {
+                s.last_exit_ns = MonotonicClock::now_ns();
                 tracing::warn!(service = %name, %status, "exited");
                 let how = if status.success() {
                     Stopped::Clean
@@ -198,6 +203,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
                         s.tracker.on_healthy();
                     }
                     if now.duration_since(last_beat) > s.spec.heartbeat_timeout {
+                        s.last_exit_ns = MonotonicClock::now_ns();
                         tracing::warn!(service = %name, silent_ms = now.duration_since(last_beat).as_millis() as u64, "hung: killing");
                         kill_and_reap(child);
                         handle_stop(s, &domain, Stopped::Hung, now, started, &mut escalated)
@@ -233,7 +239,13 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             next_status = now + Duration::from_secs(1);
             systemd.status(&summary);
         }
-        if ticks.is_multiple_of(20) {
+        // At 10 Hz, and at once when a service changed phase or restarted
+        // (`agv status` and the fault tests see a death within a tick).
+        let changed = services
+            .iter()
+            .map(phase_code)
+            .ne(phases_before.iter().copied());
+        if changed || ticks.is_multiple_of(20) {
             fill_state(&services, escalated.is_some(), &mut state);
             let _ = state_out.publish(*state, MonotonicClock.now());
         }
@@ -288,6 +300,17 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     }
 }
 
+/// A service's phase and restart count, to notice changes.
+fn phase_code(s: &Supervised) -> (u8, u32) {
+    let phase = match s.phase {
+        Phase::Waiting { .. } => 0,
+        Phase::Starting { .. } => 1,
+        Phase::Up { .. } => 2,
+        Phase::Done => 3,
+    };
+    (phase, s.restarts)
+}
+
 /// The supervision state as the `launcher/state` sample.
 fn fill_state(services: &[Supervised], escalated: bool, out: &mut LauncherState) {
     out.count = services.len().min(SUPERVISED_CAPACITY) as u32;
@@ -304,6 +327,7 @@ fn fill_state(services: &[Supervised], escalated: bool, out: &mut LauncherState)
             restarts: s.restarts,
             phase: phase.into(),
             critical: u8::from(s.spec.critical),
+            last_exit_ns: s.last_exit_ns,
             ..agv_shared::msg::Supervised::named(&s.spec.name)
         };
     }

@@ -253,6 +253,7 @@ pub fn run(
                 v_mps: output.v,
                 omega_radps: output.omega,
                 status: PoseStatus::Tracking.into(),
+                last_nav_stamp_ns: wheels.fusion().last_fix_ns(),
                 ..FusedPose::default()
             });
         }

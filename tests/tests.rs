@@ -5,6 +5,8 @@
 /// Test domains, child processes and their output.
 mod util;
 
+/// Services killed during a mission: detected, restarted, the vehicle safe.
+mod faults;
 /// Scan samples between processes: every field intact, publisher crash and
 /// takeover, no leftovers.
 mod ipc;

@@ -68,8 +68,22 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     // Lock-step in simulation: the loop sleeps until the plant's next tick.
     let ctx = Context::open_waking_on_clock(common, "wheels")?;
     let mut ports = open_ports(&ctx).map_err(exit::runtime)?;
-    if let Some((x, y, heading_deg)) = args.start {
-        controller.set_pose(ctx.clock.now().ns(), x, y, heading_deg.to_radians());
+    // A restarted loop must not believe it is back at the start: the
+    // newest NAV fix (the topic keeps one) wins over `--start` when fresh.
+    let now = ctx.clock.now();
+    let fresh_fix = ports.nav.poll_latest().ok().flatten().filter(|f| {
+        f.status == u8::from(agv_shared::msg::NavStatus::Valid)
+            && now.ns().saturating_sub(f.header.stamp_ns) <= 1_000_000_000
+    });
+    match (fresh_fix, args.start) {
+        (Some(fix), _) => {
+            tracing::info!(x = fix.x_m, y = fix.y_m, "starting from the newest NAV fix");
+            controller.set_pose(fix.header.stamp_ns, fix.x_m, fix.y_m, fix.heading_rad);
+        }
+        (None, Some((x, y, heading_deg))) => {
+            controller.set_pose(now.ns(), x, y, heading_deg.to_radians());
+        }
+        (None, None) => {}
     }
     // Warm-up: a halt on every output so connections are made now, not in
     // the first cycle.

@@ -125,6 +125,17 @@ impl TestDomain {
         reap_within_watchdog(child, &format!("pid {pid} after signal {signal}"))
     }
 
+    /// Waits, bounded by `limit`, for a child started with `spawn` to exit.
+    pub fn wait_for_exit_within(&mut self, pid: u32, limit: Duration) -> ExitStatus {
+        let index = self
+            .children
+            .iter()
+            .position(|c| c.id() == pid)
+            .expect("a child of this domain");
+        let child = self.children.remove(index);
+        reap_within(child, &format!("pid {pid}"), limit)
+    }
+
     /// Waits (bounded) for a child started with `spawn` to exit by itself.
     pub fn wait_for_exit(&mut self, pid: u32) -> ExitStatus {
         let index = self

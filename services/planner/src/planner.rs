@@ -42,6 +42,11 @@ pub struct PlannerConfig {
     pub pose_timeout_s: f64,
     /// Track list deadline, s.
     pub tracks_timeout_s: f64,
+    /// A fused pose whose last NAV-200 fix is older than this is dead
+    /// reckoning on the wheels alone, s ...
+    pub nav_timeout_s: f64,
+    /// ... and the vehicle drives no faster than this then, m/s.
+    pub dead_reckoning_mps: f64,
     /// Headings of the free-space function.
     pub bins: usize,
     /// Scan points within this of a moving obstacle's disc are its own, m.
@@ -73,6 +78,8 @@ impl Default for PlannerConfig {
             scan_timeout_s: 0.3,
             pose_timeout_s: 0.3,
             tracks_timeout_s: 0.5,
+            nav_timeout_s: 1.0,
+            dead_reckoning_mps: 0.1,
             bins: 360,
             mask_margin_m: 0.3,
             min_obstacle_radius_m: 0.25,
@@ -309,7 +316,12 @@ impl Planner {
         }
         // Brake to arrive: v^2 = 2 a d, aiming inside the tolerance.
         let approach = (2.0 * cfg.policy.decel_mps2 * (to_goal - 0.5 * tolerance).max(0.0)).sqrt();
-        let nominal = cfg.cruise_mps.min(approach);
+        let mut nominal = cfg.cruise_mps.min(approach);
+        if age_s(now_ns, fused.last_nav_stamp_ns) > cfg.nav_timeout_s {
+            // Odometry drifts: slow, not stopped (the NAV-200 is back in a
+            // second or so after a restart).
+            nominal = nominal.min(cfg.dead_reckoning_mps);
+        }
         let vehicle = Vehicle {
             pose,
             speed: speed_now,

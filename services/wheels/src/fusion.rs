@@ -26,6 +26,13 @@ pub struct FusionConfig {
     pub nav_heading_sigma_rad: f64,
     /// Mahalanobis gate (chi-square, 3 dof; 16.27 = 99.9 %).
     pub gate: f64,
+    /// This many outliers in a row that agree with each other (within
+    /// `relocalise_agree_m`) mean the filter is lost (a restarted loop
+    /// that began from a stale pose, a vehicle pushed by hand): start over
+    /// from the fixes.
+    pub relocalise_after: u32,
+    /// How close consecutive outlier fixes must be to count as agreeing, m.
+    pub relocalise_agree_m: f64,
 }
 
 impl Default for FusionConfig {
@@ -37,6 +44,8 @@ impl Default for FusionConfig {
             nav_position_sigma_m: 0.01,
             nav_heading_sigma_rad: 0.1f64.to_radians(),
             gate: 16.27,
+            relocalise_after: 5,
+            relocalise_agree_m: 0.5,
         }
     }
 }
@@ -60,6 +69,8 @@ pub enum FixOutcome {
     TooOld,
     /// Outside the gate: ignored as an outlier.
     Outlier,
+    /// One outlier too many in agreement: the filter started over from it.
+    Relocalised,
     /// Not finite.
     Invalid,
 }
@@ -74,6 +85,10 @@ pub struct PoseFusion {
     initialised: bool,
     last_fix_ns: u64,
     rejected: u32,
+    /// Consecutive agreeing outliers and the last of them.
+    outliers: u32,
+    last_outlier: [f64; 3],
+    relocalised: u32,
 }
 
 impl PoseFusion {
@@ -87,6 +102,9 @@ impl PoseFusion {
             initialised: false,
             last_fix_ns: 0,
             rejected: 0,
+            outliers: 0,
+            last_outlier: [0.0; 3],
+            relocalised: 0,
         }
     }
 
@@ -123,6 +141,11 @@ impl PoseFusion {
     /// Stamp of the last fused fix, ns (0 = none).
     pub fn last_fix_ns(&self) -> u64 {
         self.last_fix_ns
+    }
+
+    /// Times the filter started over from agreeing outliers.
+    pub fn relocalised(&self) -> u32 {
+        self.relocalised
     }
 
     /// Fixes rejected so far.
@@ -203,8 +226,22 @@ impl PoseFusion {
         };
         if innovation.dot(&(s_inv * innovation)) > cfg.gate {
             self.rejected += 1;
+            let agrees = self.outliers == 0
+                || (x - self.last_outlier[0]).hypot(y - self.last_outlier[1])
+                    <= cfg.relocalise_agree_m;
+            self.outliers = if agrees { self.outliers + 1 } else { 1 };
+            self.last_outlier = [x, y, heading];
+            if self.outliers >= cfg.relocalise_after {
+                let sigma = cfg.nav_position_sigma_m;
+                self.reset(stamp_ns, x, y, heading, sigma);
+                self.last_fix_ns = stamp_ns;
+                self.outliers = 0;
+                self.relocalised += 1;
+                return FixOutcome::Relocalised;
+            }
             return FixOutcome::Outlier;
         }
+        self.outliers = 0;
         let k = entry.cov * s_inv;
         let corrected = Entry {
             state: entry.state + k * innovation,
@@ -288,5 +325,31 @@ mod tests {
         assert!(!sut.is_initialised());
         assert_eq!(sut.correct(2 * MS, 5.0, -2.0, 1.0), FixOutcome::Applied);
         assert_eq!(sut.estimate().0, Vector3::new(5.0, -2.0, 1.0));
+    }
+
+    #[test]
+    fn a_filter_started_from_a_wrong_pose_relocalises_from_agreeing_fixes() {
+        let mut f = PoseFusion::new(FusionConfig::default());
+        // Started at the scenario's start, but the vehicle is 20 m on.
+        f.reset(0, -25.0, 0.0, 0.0, 0.05);
+        let mut outcomes = Vec::new();
+        for k in 1..=6u64 {
+            f.predict(k * 100_000_000, 0.0, 0.0);
+            outcomes.push(f.correct(k * 100_000_000, -5.0, 0.01, 0.0));
+        }
+        assert_eq!(&outcomes[..4], &[FixOutcome::Outlier; 4]);
+        assert_eq!(outcomes[4], FixOutcome::Relocalised);
+        assert_eq!(outcomes[5], FixOutcome::Applied);
+        assert!((f.estimate().0[0] + 5.0).abs() < 0.02);
+        assert_eq!(f.relocalised(), 1);
+        // Scattered outliers (glints) never agree: no relocalisation.
+        let mut g = PoseFusion::new(FusionConfig::default());
+        g.reset(0, 0.0, 0.0, 0.0, 0.05);
+        for k in 1..=10u64 {
+            g.predict(k * 100_000_000, 0.0, 0.0);
+            let x = if k % 2 == 0 { 5.0 } else { -5.0 };
+            assert_eq!(g.correct(k * 100_000_000, x, 0.0, 0.0), FixOutcome::Outlier);
+        }
+        assert_eq!(g.relocalised(), 0);
     }
 }

@@ -43,6 +43,9 @@ pub struct Supervised {
     pub critical: u8,
     /// Explicit padding.
     pub _reserved: [u8; 6],
+    /// When the launcher last saw it exit or declared it hung
+    /// (CLOCK_MONOTONIC ns; 0: never).
+    pub last_exit_ns: u64,
 }
 
 /// The launcher's view, about 10 Hz.
@@ -65,7 +68,7 @@ pub struct LauncherState {
 sample!(
     LauncherState,
     "agv::LauncherState.v1",
-    size = 1560,
+    size = 1816,
     align = 8
 );
 

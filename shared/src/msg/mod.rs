@@ -140,8 +140,8 @@ mod tests {
         assert_layout::<Goal>(48, 8);
         assert_layout::<Heartbeat>(80, 8);
         assert_layout::<ClockTick>(40, 8);
-        assert_layout::<LauncherState>(1560, 8);
-        assert_eq!(size_of::<Supervised>(), 48);
+        assert_layout::<LauncherState>(1816, 8);
+        assert_eq!(size_of::<Supervised>(), 56);
         assert_eq!(size_of::<Track>(), 128);
         assert_eq!(align_of::<Track>(), 4);
     }

@@ -14,7 +14,8 @@
 //! millisecond, so the times it prints are measured, not guessed.
 use crate::util::harness::{TestDomain, WATCHDOG, free_port};
 use agv_shared::msg::{
-    DriveCommand, Heartbeat, LauncherState, NavPose, ScanFrame, StopReason, TrackList, WheelState,
+    DriveCommand, DriveMode, Heartbeat, LauncherState, MissionState, NavPose, ScanFrame,
+    StopReason, TrackList, WheelState,
 };
 use agv_shared::topics;
 use agv_shared::transport::Subscriber;
@@ -35,8 +36,12 @@ struct Mission {
     node: iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
     beats: Subscriber<Heartbeat>,
     state: Subscriber<LauncherState>,
+    wheel_states: Subscriber<WheelState>,
+    commands: Subscriber<DriveCommand>,
     pids: HashMap<String, u32>,
     sim_s: f64,
+    /// Safety reactions seen: (simulated time s, what).
+    reactions: Vec<(f64, &'static str)>,
 }
 
 impl Mission {
@@ -67,6 +72,8 @@ impl Mission {
         let node = domain.domain.node("fault-test").expect("test node");
         let beats = Subscriber::polling(&node, &topics::HEARTBEAT).unwrap();
         let state = Subscriber::polling(&node, &topics::LAUNCHER_STATE).unwrap();
+        let wheel_states = Subscriber::polling(&node, &topics::WHEELS_STATE).unwrap();
+        let commands = Subscriber::polling(&node, &topics::DRIVE_COMMAND).unwrap();
         Self {
             domain,
             _output: output,
@@ -76,8 +83,11 @@ impl Mission {
             node,
             beats,
             state,
+            wheel_states,
+            commands,
             pids: HashMap::new(),
             sim_s: 0.0,
+            reactions: Vec::new(),
         }
     }
 
@@ -94,6 +104,34 @@ impl Mission {
                 pids.insert(name, b.pid);
             })
             .unwrap();
+        let reactions = &mut self.reactions;
+        self.wheel_states
+            .drain(|w| {
+                let what = match w.stop_reason() {
+                    Ok(StopReason::StaleScan) => "wheel loop: stale scan",
+                    Ok(StopReason::StaleCommand) => "wheel loop: stale command",
+                    _ => return,
+                };
+                reactions.push((w.header.stamp_ns as f64 * 1e-9, what));
+            })
+            .unwrap();
+        self.commands
+            .drain(|c| {
+                let at = c.header.stamp_ns as f64 * 1e-9;
+                if c.mode() == DriveMode::Stop && c.mission() == MissionState::Waiting {
+                    reactions.push((at, "planner: hold"));
+                } else if c.mode() == DriveMode::Drive && c.speed_mps <= 0.1 + 1e-6 {
+                    reactions.push((at, "planner: slow"));
+                }
+            })
+            .unwrap();
+    }
+
+    /// Whether `what` was seen between `from` and `to` s.
+    fn reacted(&self, what: &str, from: f64, to: f64) -> bool {
+        self.reactions
+            .iter()
+            .any(|(t, w)| *w == what && *t >= from && *t <= to)
     }
 
     /// Polls every millisecond until `done`, bounded.
@@ -140,6 +178,8 @@ impl Mission {
             .and_then(|t| serde_json::from_str(&t).ok());
         drop(self.beats);
         drop(self.state);
+        drop(self.wheel_states);
+        drop(self.commands);
         drop(self.node);
         let leftovers = self.domain.leftovers();
         assert!(leftovers.is_empty(), "left in /dev/shm: {leftovers:?}");
@@ -154,36 +194,59 @@ impl Mission {
 }
 
 /// What a fault cost: from the signal to the launcher noticing, to the new
-/// process's first heartbeat, to its first sample on its output topic.
+/// process's first heartbeat, to its first sample on its output topic; and
+/// how long (simulated) its output topic was silent.
 #[derive(Debug)]
 struct Recovery {
     killed_at_sim_s: f64,
     detected: Duration,
     restarted: Duration,
     first_sample: Duration,
+    silent_sim_s: f64,
+}
+
+impl Recovery {
+    /// Every step in order, all bounded.
+    fn check(&self, service: &str) {
+        assert!(self.detected <= self.restarted, "{service}: {self:?}");
+        assert!(self.restarted <= self.first_sample, "{service}: {self:?}");
+        assert!(
+            self.first_sample < Duration::from_secs(5),
+            "{service}: {self:?}"
+        );
+    }
 }
 
 /// SIGKILLs (or SIGSTOPs) `service` now and follows its recovery;
-/// `fresh` says whether its output topic has a sample from the new process.
+/// `newest` drains the service's output topic and gives the newest stamp
+/// (simulated ns) it saw.
 fn inject(
     m: &mut Mission,
     service: &str,
     signal: i32,
-    mut fresh: impl FnMut(&Mission, u32) -> bool,
+    mut newest: impl FnMut() -> Option<u64>,
 ) -> Recovery {
     let old = m.pid(service);
     m.until("launcher state", WATCHDOG, |m| {
         let _ = m.state.poll_latest();
         m.entry(service).is_some()
     });
+    let mut last_before = 0;
+    m.until(&format!("{service} publishing"), WATCHDOG, |_| {
+        newest().inspect(|&t| last_before = t).is_some()
+    });
     let killed_at_sim_s = m.sim_s;
     let t0 = Instant::now();
     let t0_ns = agv_shared::clock::MonotonicClock::now_ns();
     // SAFETY: kill(2) on a pid the launcher supervises (its child).
     assert_eq!(unsafe { libc::kill(old as i32, signal) }, 0);
+    // What was already on its way before the signal landed.
+    if let Some(t) = newest() {
+        last_before = last_before.max(t);
+    }
     let mut detected = None;
     let mut restarted = None;
-    let mut first_sample = None;
+    let mut first_sample: Option<(Duration, u64)> = None;
     m.until(
         &format!("{service} back after signal {signal}"),
         WATCHDOG,
@@ -200,36 +263,60 @@ fn inject(
             if restarted.is_none() && new.is_some() {
                 restarted = Some(t0.elapsed());
             }
-            if let Some(pid) = new
+            let stamp = newest();
+            if new.is_some()
                 && first_sample.is_none()
-                && fresh(m, pid)
+                && let Some(t) = stamp.filter(|&t| t > last_before)
             {
-                first_sample = Some(t0.elapsed());
+                first_sample = Some((t0.elapsed(), t));
             }
             detected.is_some() && restarted.is_some() && first_sample.is_some()
         },
     );
+    let (first, first_stamp) = first_sample.unwrap_or_default();
     let r = Recovery {
         killed_at_sim_s,
         detected: detected.unwrap_or_default(),
         restarted: restarted.unwrap_or_default(),
-        first_sample: first_sample.unwrap_or_default(),
+        first_sample: first,
+        silent_sim_s: first_stamp.saturating_sub(last_before) as f64 * 1e-9,
     };
+    // Let the reactions to the gap arrive.
+    let until = Instant::now() + Duration::from_millis(300);
+    m.until("settling", WATCHDOG, |_| Instant::now() >= until);
     eprintln!("fault {service} (signal {signal}): {r:?}");
     // Noticed before it was back, and back long before anything timed out
     // (generous: the speed goals are measured, not asserted).
-    assert!(r.detected <= r.restarted, "{service}: {r:?}");
-    assert!(r.restarted < Duration::from_secs(5), "{service}: {r:?}");
+    r.check(service);
     r
 }
 
-/// A sample newer than `since` on `topic`.
-fn sample_after<T: agv_shared::msg::Sample>(sub: &Subscriber<T>, since: &mut u64) -> bool {
-    let mut newer = false;
-    let _ = sub.drain(|s| {
-        newer |= s.header().stamp_ns > *since;
-    });
-    newer
+/// The newest stamp `sub` delivers now, if any.
+fn newest_stamp<T: agv_shared::msg::Sample>(sub: &Subscriber<T>) -> Option<u64> {
+    let mut newest = None;
+    let _ = sub.drain(|s| newest = Some(s.header().stamp_ns));
+    newest
+}
+
+/// Asserts that a silence longer than `deadline_s` drew one of `reactions`.
+fn assert_reacted(m: &Mission, what: &str, r: &Recovery, deadline_s: f64, reactions: &[&str]) {
+    let from = r.killed_at_sim_s - 0.5;
+    let to = r.killed_at_sim_s + r.silent_sim_s + 1.0;
+    let seen: Vec<&&str> = reactions
+        .iter()
+        .filter(|w| m.reacted(w, from, to))
+        .collect();
+    eprintln!(
+        "{what}: silent {:.2} s (deadline {deadline_s} s), reactions seen: {seen:?}",
+        r.silent_sim_s
+    );
+    if r.silent_sim_s > deadline_s + 0.1 {
+        assert!(
+            !seen.is_empty(),
+            "{what} silent {:.2} s but none of {reactions:?}: {r:?}",
+            r.silent_sim_s
+        );
+    }
 }
 
 /// The slowest the vehicle went in `from..to` s of the run.
@@ -250,75 +337,59 @@ fn every_service_killed_in_turn_during_a_mission_and_the_goal_is_still_reached()
     let tracks = Subscriber::polling(&m.node, &topics::TRACKS).unwrap();
     let commands = Subscriber::polling(&m.node, &topics::DRIVE_COMMAND).unwrap();
     let wheels = Subscriber::polling(&m.node, &topics::WHEELS_STATE).unwrap();
-    let mut faults = Vec::new();
 
+    // Each consumer's deadline (simulated s) and what it must do past it.
     m.wait_for_sim_time(20.0);
-    let mut since = (m.sim_s * 1e9) as u64;
-    faults.push((
-        "lms151",
-        inject(&mut m, "lms151", libc::SIGKILL, |_, _| {
-            sample_after::<ScanFrame>(&scans, &mut since)
-        }),
-    ));
+    let r = inject(&mut m, "lms151", libc::SIGKILL, || {
+        newest_stamp::<ScanFrame>(&scans)
+    });
+    assert_reacted(&m, "lms151", &r, 0.2, &["wheel loop: stale scan"]);
 
     m.wait_for_sim_time(40.0);
-    let mut since = (m.sim_s * 1e9) as u64;
-    faults.push((
-        "nav200",
-        inject(&mut m, "nav200", libc::SIGKILL, |_, _| {
-            sample_after::<NavPose>(&navs, &mut since)
-        }),
-    ));
+    let r = inject(&mut m, "nav200", libc::SIGKILL, || {
+        newest_stamp::<NavPose>(&navs)
+    });
+    assert_reacted(&m, "nav200", &r, 1.0, &["planner: slow"]);
 
     m.wait_for_sim_time(60.0);
-    let mut since = (m.sim_s * 1e9) as u64;
-    faults.push((
+    let r = inject(&mut m, "tracker", libc::SIGKILL, || {
+        newest_stamp::<TrackList>(&tracks)
+    });
+    // The planner holds; if it had not cycled yet, its last command
+    // expires first and the wheel loop stops on it.
+    assert_reacted(
+        &m,
         "tracker",
-        inject(&mut m, "tracker", libc::SIGKILL, |_, _| {
-            sample_after::<TrackList>(&tracks, &mut since)
-        }),
-    ));
+        &r,
+        0.5,
+        &["planner: hold", "wheel loop: stale command"],
+    );
 
     // The person crosses the path ahead between about 80 s and 100 s.
     m.wait_for_sim_time(85.0);
-    let _ = wheels.drain(|_| {});
-    let mut since = (m.sim_s * 1e9) as u64;
     let planner_killed = Instant::now();
-    let mut wheels_stopped: Option<Duration> = None;
-    faults.push((
-        "planner",
-        inject(&mut m, "planner", libc::SIGKILL, |_, _| {
-            let _ = wheels.drain(|w| {
-                if wheels_stopped.is_none() && w.stop_reason() == Ok(StopReason::StaleCommand) {
-                    wheels_stopped = Some(planner_killed.elapsed());
-                }
-            });
-            sample_after::<DriveCommand>(&commands, &mut since)
-        }),
-    ));
-    eprintln!("planner lost -> wheel loop stopping for a stale command after {wheels_stopped:?}");
-    assert!(
-        wheels_stopped.is_some(),
-        "the wheel loop stopped without a planner"
-    );
+    let r = inject(&mut m, "planner", libc::SIGKILL, || {
+        newest_stamp::<DriveCommand>(&commands)
+    });
+    assert_reacted(&m, "planner", &r, 0.3, &["wheel loop: stale command"]);
+    eprintln!("planner killed {:?} ago", planner_killed.elapsed());
 
     m.wait_for_sim_time(115.0);
-    let mut since = (m.sim_s * 1e9) as u64;
-    faults.push((
-        "wheels",
-        inject(&mut m, "wheels", libc::SIGKILL, |_, _| {
-            sample_after::<WheelState>(&wheels, &mut since)
-        }),
-    ));
+    let wheels_killed = inject(&mut m, "wheels", libc::SIGKILL, || {
+        newest_stamp::<WheelState>(&wheels)
+    });
 
     m.wait_for_sim_time(135.0);
-    let mut since = (m.sim_s * 1e9) as u64;
-    faults.push((
+    let r = inject(&mut m, "planner", libc::SIGSTOP, || {
+        newest_stamp::<DriveCommand>(&commands)
+    });
+    assert_reacted(
+        &m,
         "planner stopped",
-        inject(&mut m, "planner", libc::SIGSTOP, |_, _| {
-            sample_after::<DriveCommand>(&commands, &mut since)
-        }),
-    ));
+        &r,
+        0.3,
+        &["wheel loop: stale command"],
+    );
 
     drop((scans, navs, tracks, commands, wheels));
     let (code, report) = m.finish();
@@ -330,18 +401,23 @@ fn every_service_killed_in_turn_during_a_mission_and_the_goal_is_still_reached()
         report.summary()
     );
     assert!(report.min_clearance_m >= 0.2, "{}", report.summary());
-    for (what, r) in &faults {
-        // The loss of scans, tracks, commands or motor commands shows as a
-        // stop. A NAV-200 back within the planner's 1 s NAV deadline is
-        // bridged by odometry without slowing down (by design: longer gaps
-        // slow the vehicle to 0.1 m/s).
-        if *what == "nav200" {
-            assert!(r.first_sample.as_secs_f64() * 5.0 < 1.0, "{what}: {r:?}");
-            continue;
-        }
-        let v = slowest(&report, r.killed_at_sim_s, r.killed_at_sim_s + 5.0);
-        assert!(v < 0.2, "{what}: still {v:.2} m/s after the kill: {r:?}");
-    }
+    // Without its wheel loop the plant gets no motor commands and applies
+    // 0 V: the vehicle loses speed until the new loop takes over.
+    let at_kill = slowest(
+        &report,
+        wheels_killed.killed_at_sim_s - 0.2,
+        wheels_killed.killed_at_sim_s,
+    );
+    let after = slowest(
+        &report,
+        wheels_killed.killed_at_sim_s,
+        wheels_killed.killed_at_sim_s + wheels_killed.silent_sim_s + 0.5,
+    );
+    eprintln!("wheels: {at_kill:.3} m/s at the kill, {after:.3} m/s at the slowest after");
+    assert!(
+        after < at_kill - 0.02,
+        "no loss of speed without the wheel loop"
+    );
 }
 
 #[test]
@@ -358,9 +434,13 @@ fn a_critical_service_killed_past_its_limit_stops_the_system() {
         )
     });
     m.wait_for_sim_time(15.0);
+    let commands = Subscriber::polling(&m.node, &topics::DRIVE_COMMAND).unwrap();
     for _ in 0..2 {
-        inject(&mut m, "planner", libc::SIGKILL, |_, _| true);
+        inject(&mut m, "planner", libc::SIGKILL, || {
+            newest_stamp::<DriveCommand>(&commands)
+        });
     }
+    drop(commands);
     let last = m.pid("planner");
     // SAFETY: kill(2) on the launcher's child.
     assert_eq!(unsafe { libc::kill(last as i32, libc::SIGKILL) }, 0);

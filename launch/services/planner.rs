@@ -2,7 +2,7 @@
 //! publishes one per scan, so this is a cycle per scan, 25 Hz), with the
 //! latest scan, fused pose and goal; publishes the drive command (mode,
 //! speed, heading, mission state). Without track lists it still publishes,
-//! every 100 ms: a stop, because a stale source means stop.
+//! every 20 ms: a stop, because a stale source means stop.
 //!
 //! The goal: the newest on the `goal` topic (`agv goal X Y`), else
 //! `--goal X,Y`, else the scenario's (`--scenario`).
@@ -63,10 +63,18 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
     let mut failure = None;
     tracing::info!(goal = ?goal.map(|g| (g.x_m, g.y_m)), "planner running");
 
+    let mut last_cycle = std::time::Instant::now();
     wait_loop(
         &[(&tracks as &dyn Input, Some(Duration::from_millis(500)))],
-        Some(Duration::from_millis(100)),
+        // Short, so a lost tracker is answered with a hold within a few
+        // scan periods even at a time-scale; a tick with fresh tracks
+        // since the last cycle does nothing.
+        Some(Duration::from_millis(20)),
         |wake| {
+            if matches!(wake, Wake::Tick) && last_cycle.elapsed() < Duration::from_millis(20) {
+                return ControlFlow::Continue(());
+            }
+            last_cycle = std::time::Instant::now();
             let mut inputs_ok = true;
             inputs_ok &= scans
                 .drain(|s| {

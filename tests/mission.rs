@@ -18,13 +18,14 @@ fn at(trajectory: &[[f64; 6]], t: f64) -> Option<[f64; 2]> {
     Some([a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])])
 }
 
-#[test]
-fn launch_reaches_the_goal_and_drives_like_the_reference_simulation() {
+/// `agv launch` on `scenario` (this test's own port and pty), then `agv
+/// sim` on it: both reach the goal without collision, and the launched
+/// vehicle is within `within_m` of the simulated one at every instant.
+fn launch_drives_like_sim(scenario: &str, within_m: f64) {
     let root = env!("CARGO_MANIFEST_DIR");
-    let d = TestDomain::new("mission");
+    let d = TestDomain::new(&format!("mission-{scenario}"));
     let dir = std::env::temp_dir().join(format!("agv-mission-{}", d.name));
     std::fs::create_dir_all(&dir).unwrap();
-    // The shipped launch file with this test's own port and pty link.
     let port = free_port();
     let launch = std::fs::read_to_string(format!("{root}/launch/sim.toml"))
         .unwrap()
@@ -32,18 +33,18 @@ fn launch_reaches_the_goal_and_drives_like_the_reference_simulation() {
         .replace("/tmp/agv-nav200", dir.join("nav200").to_str().unwrap());
     let launch_file = dir.join("sim.toml");
     std::fs::write(&launch_file, launch).unwrap();
-    let scenario = format!("{root}/tests/scenarios/launch-short.toml");
+    let path = format!("{root}/tests/scenarios/{scenario}.toml");
     let report = dir.join("launch.json");
     let out = d.run_within(
         &[
             "launch",
             launch_file.to_str().unwrap(),
             "--scenario",
-            &scenario,
+            &path,
             "--report",
             report.to_str().unwrap(),
         ],
-        Duration::from_secs(150),
+        Duration::from_secs(240),
     );
     assert!(out.status.success(), "{}\n{}", out.stdout, out.stderr);
     let launched: Report =
@@ -55,17 +56,17 @@ fn launch_reaches_the_goal_and_drives_like_the_reference_simulation() {
         launched.summary()
     );
     assert!(
-        out.stdout.contains("launch-short (launch): goal reached"),
+        out.stdout
+            .contains(&format!("{scenario} (launch): goal reached")),
         "{}",
         out.stdout
     );
 
     let sim_report = dir.join("sim.json");
-    let sim = d.run(&["sim", &scenario, "--report", sim_report.to_str().unwrap()]);
+    let sim = d.run(&["sim", &path, "--report", sim_report.to_str().unwrap()]);
     assert!(sim.status.success(), "{}", sim.stderr);
     let reference: Report =
         serde_json::from_str(&std::fs::read_to_string(&sim_report).unwrap()).unwrap();
-    // Same path: within 0.5 m at every time both were driving.
     let end = launched.sim_time_s.min(reference.sim_time_s);
     let mut worst = 0.0f64;
     let mut t = 0.0;
@@ -75,11 +76,37 @@ fn launch_reaches_the_goal_and_drives_like_the_reference_simulation() {
         }
         t += 0.5;
     }
+    eprintln!("{scenario}: launch and sim at most {worst:.3} m apart over {end:.0} s");
     assert!(
-        worst < 0.5,
-        "launch and sim trajectories {worst:.2} m apart"
+        worst < within_m,
+        "{scenario}: launch and sim trajectories {worst:.2} m apart"
     );
-    assert!(end > 40.0, "both ran the mission: {end} s");
+    assert!(
+        end > 0.9 * reference.sim_time_s,
+        "both ran the mission: {end} s"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(d.leftovers().is_empty(), "{:?}", d.leftovers());
+}
+
+#[test]
+fn launch_drives_the_short_mission_like_sim() {
+    launch_drives_like_sim("launch-short", 0.5);
+}
+
+/// The thesis' simulation-versus-experiment check (Figs. 5.17, 5.19, 5.21)
+/// as processes against the reference simulation.
+#[test]
+fn launch_drives_thesis_static_like_sim() {
+    launch_drives_like_sim("thesis-static", 0.5);
+}
+
+#[test]
+fn launch_drives_thesis_transversal_like_sim() {
+    launch_drives_like_sim("thesis-transversal", 0.5);
+}
+
+#[test]
+fn launch_drives_thesis_longitudinal_like_sim() {
+    launch_drives_like_sim("thesis-longitudinal", 0.5);
 }

@@ -20,8 +20,16 @@ use std::path::{Path, PathBuf};
 
 /// The domain used when none is given.
 pub const DEFAULT_DOMAIN: &str = "agv";
-/// Longest domain name: shared-memory names have a length limit.
-pub const MAX_DOMAIN_LEN: usize = 48;
+/// Longest domain name. The name appears twice in the path of iceoryx2's
+/// event sockets (root directory and file prefix), and a Unix socket path
+/// has 108 bytes: with the root in /dev/shm, 26 characters still fit, 28
+/// do not (measured); 24 leaves room.
+pub const MAX_DOMAIN_LEN: usize = 24;
+/// Bytes of an event socket path besides the root directory and twice the
+/// name (measured on iceoryx2 0.10 with a margin).
+const SOCKET_PATH_OVERHEAD: usize = 47;
+/// Longest Unix socket path.
+const SOCKET_PATH_MAX: usize = 107;
 /// Environment variable that moves the root directories.
 pub const RUNTIME_DIR_ENV: &str = "AGV_RUNTIME_DIR";
 const SHM_DIR: &str = "/dev/shm";
@@ -36,6 +44,17 @@ pub enum DomainError {
     InvalidName {
         /// The offending name.
         name: String,
+    },
+    /// The runtime directory is so long that iceoryx2's socket paths would
+    /// not fit.
+    #[error(
+        "domain {name:?} under {runtime_dir:?}: iceoryx2's socket paths would exceed {SOCKET_PATH_MAX} bytes; use a shorter {RUNTIME_DIR_ENV} or domain name"
+    )]
+    PathTooLong {
+        /// The domain.
+        name: String,
+        /// The runtime directory.
+        runtime_dir: PathBuf,
     },
     /// The root directory could not be created.
     #[error("cannot create domain directory {path}: {source}")]
@@ -113,6 +132,13 @@ impl Domain {
         if !valid {
             return Err(DomainError::InvalidName {
                 name: name.to_owned(),
+            });
+        }
+        let dir_len = runtime_dir.as_os_str().len();
+        if dir_len + 2 * name.len() + SOCKET_PATH_OVERHEAD > SOCKET_PATH_MAX {
+            return Err(DomainError::PathTooLong {
+                name: name.to_owned(),
+                runtime_dir: runtime_dir.to_owned(),
             });
         }
         let root = runtime_dir.join(format!("agv.{name}"));
@@ -315,6 +341,18 @@ mod tests {
                 Some(good.to_owned())
             );
         }
+    }
+
+    #[test]
+    fn a_runtime_dir_too_long_for_the_socket_paths_is_refused() {
+        let longest = "x".repeat(MAX_DOMAIN_LEN);
+        assert!(Domain::with_runtime_dir(&longest, Path::new(SHM_DIR)).is_ok());
+        let deep = Path::new("/run/user/1000/a/rather/deep/runtime/directory");
+        assert!(matches!(
+            Domain::with_runtime_dir(&longest, deep),
+            Err(DomainError::PathTooLong { .. })
+        ));
+        assert!(Domain::with_runtime_dir("agv", deep).is_ok());
     }
 
     #[test]

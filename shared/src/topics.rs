@@ -35,7 +35,9 @@ pub struct Topic<T> {
 }
 
 impl<T> Topic<T> {
-    const fn new(name: &'static str, qos: Qos) -> Self {
+    /// A topic called `name` with `qos` (the registry below; benchmarks
+    /// define their own).
+    pub const fn new(name: &'static str, qos: Qos) -> Self {
         Self {
             name,
             qos,

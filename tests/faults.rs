@@ -26,6 +26,7 @@ use std::time::{Duration, Instant};
 
 /// A mission under test: the launcher, the test's view of the domain.
 struct Mission {
+    _alone: std::sync::MutexGuard<'static, ()>,
     domain: TestDomain,
     /// The launcher's stdout, kept open (a dropped reader is a broken pipe
     /// for everything that prints).
@@ -48,6 +49,7 @@ impl Mission {
     /// Launches `scenario` with `launch/sim.toml` on this test's own port
     /// and pty link, `edit` applied to the file's text.
     fn start(name: &str, scenario: &str, edit: impl Fn(String) -> String) -> Self {
+        let alone = crate::util::harness::one_mission_at_a_time();
         let root = env!("CARGO_MANIFEST_DIR");
         let mut domain = TestDomain::new(name);
         let dir = std::env::temp_dir().join(format!("agv-{}", domain.name));
@@ -75,6 +77,7 @@ impl Mission {
         let wheel_states = Subscriber::polling(&node, &topics::WHEELS_STATE).unwrap();
         let commands = Subscriber::polling(&node, &topics::DRIVE_COMMAND).unwrap();
         Self {
+            _alone: alone,
             domain,
             _output: output,
             dir,

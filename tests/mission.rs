@@ -2,7 +2,7 @@
 //! `launch/sim.toml`) drives a scenario to its goal, exits 0, writes the
 //! run report, and drives the way the in-process reference simulation does
 //! (the thesis' simulation-versus-experiment check, Figs. 5.17-5.21).
-use crate::util::harness::{TestDomain, free_port};
+use crate::util::harness::{TestDomain, free_port, one_mission_at_a_time};
 use agv_sim::judge::Report;
 use std::time::Duration;
 
@@ -21,7 +21,8 @@ fn at(trajectory: &[[f64; 6]], t: f64) -> Option<[f64; 2]> {
 /// `agv launch` on `scenario` (this test's own port and pty), then `agv
 /// sim` on it: both reach the goal without collision, and the launched
 /// vehicle is within `within_m` of the simulated one at every instant.
-fn launch_drives_like_sim(scenario: &str, within_m: f64) {
+fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64) {
+    let _alone = one_mission_at_a_time();
     let root = env!("CARGO_MANIFEST_DIR");
     let d = TestDomain::new(&format!("mission-{scenario}"));
     let dir = std::env::temp_dir().join(format!("agv-mission-{}", d.name));
@@ -41,10 +42,12 @@ fn launch_drives_like_sim(scenario: &str, within_m: f64) {
             launch_file.to_str().unwrap(),
             "--scenario",
             &path,
+            "--time-scale",
+            time_scale,
             "--report",
             report.to_str().unwrap(),
         ],
-        Duration::from_secs(240),
+        Duration::from_secs(300),
     );
     assert!(out.status.success(), "{}\n{}", out.stdout, out.stderr);
     let launched: Report =
@@ -91,22 +94,22 @@ fn launch_drives_like_sim(scenario: &str, within_m: f64) {
 
 #[test]
 fn launch_drives_the_short_mission_like_sim() {
-    launch_drives_like_sim("launch-short", 0.5);
+    launch_drives_like_sim("launch-short", "5", 0.5);
 }
 
 /// The thesis' simulation-versus-experiment check (Figs. 5.17, 5.19, 5.21)
 /// as processes against the reference simulation.
 #[test]
 fn launch_drives_thesis_static_like_sim() {
-    launch_drives_like_sim("thesis-static", 0.5);
+    launch_drives_like_sim("thesis-static", "4", 0.5);
 }
 
 #[test]
 fn launch_drives_thesis_transversal_like_sim() {
-    launch_drives_like_sim("thesis-transversal", 0.5);
+    launch_drives_like_sim("thesis-transversal", "4", 0.5);
 }
 
 #[test]
 fn launch_drives_thesis_longitudinal_like_sim() {
-    launch_drives_like_sim("thesis-longitudinal", 0.5);
+    launch_drives_like_sim("thesis-longitudinal", "4", 0.5);
 }

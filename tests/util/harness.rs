@@ -228,6 +228,16 @@ fn reap_within(mut child: Child, what: &str, limit: Duration) -> ExitStatus {
     }
 }
 
+/// Whole missions (eight processes each, lock-stepped to a simulated clock)
+/// run one at a time: two at once on a 2-core machine starve each other's
+/// planners until their commands expire, and the vehicle stops where the
+/// scenario does not expect it. Hold the guard for the mission.
+pub fn one_mission_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static MISSIONS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    // A panicking mission test poisons it; the next may still run.
+    MISSIONS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// A loopback TCP port nobody uses right now (each test its own).
 pub fn free_port() -> u16 {
     let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");

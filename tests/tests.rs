@@ -5,8 +5,6 @@
 /// Test domains, child processes and their output.
 mod util;
 
-/// Services killed during a mission: detected, restarted, the vehicle safe.
-mod faults;
 /// Scan samples between processes: every field intact, publisher crash and
 /// takeover, no leftovers.
 mod ipc;
@@ -14,8 +12,6 @@ mod ipc;
 mod launcher;
 /// The LMS-151 driver against its emulator over real TCP.
 mod lms151;
-/// `agv launch` drives a scenario to its goal like `agv sim` does.
-mod mission;
 /// The NAV-200 driver against its emulator over a pseudo-terminal.
 mod nav200;
 /// The reference simulation (`agv sim`) on the thesis scenarios and ours.

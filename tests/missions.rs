@@ -1,0 +1,15 @@
+//! Whole missions as processes: `agv launch` against `agv sim`, and the
+//! fault suite. Their own test binary: cargo runs test binaries one after
+//! another, so nothing else competes for the 2 cores while eight
+//! lock-stepped processes drive a scenario (and inside it, missions run one
+//! at a time).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+/// Test domains, child processes and their output (not all of it used here).
+#[allow(unused_imports)]
+mod util;
+
+/// Services killed during a mission: detected, restarted, the vehicle safe.
+mod faults;
+/// `agv launch` drives a scenario to its goal like `agv sim` does.
+mod mission;

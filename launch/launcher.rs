@@ -28,6 +28,7 @@ use agv_shared::msg::{
 };
 use agv_shared::topics;
 use agv_shared::transport::{Publisher, Subscriber, cleanup_dead_nodes};
+use std::io::Write as _;
 use std::process::Child;
 use std::time::{Duration, Instant};
 
@@ -344,7 +345,14 @@ fn mission_outcome(end: End, report: &std::path::Path) -> Outcome {
     })?;
     let r: agv_sim::judge::Report = serde_json::from_str(&text)
         .map_err(|e| exit::runtime(anyhow::anyhow!("the report {}: {e}", report.display())))?;
-    println!("{} [report: {}]", r.summary(), report.display());
+    // A closed stdout (a pipe whose reader left) must not turn the
+    // outcome into a panic.
+    let _ = writeln!(
+        std::io::stdout(),
+        "{} [report: {}]",
+        r.summary(),
+        report.display()
+    );
     if end == End::Arrived && r.reached_goal && !r.collided {
         Ok(())
     } else {

@@ -25,6 +25,7 @@ use agv_sim::sensors::{ScannerMount, scan_ranges_mm};
 use agv_sim::tracking::TrackingScore;
 use anyhow::Context as _;
 use core::time::Duration;
+use std::io::Write as _;
 use std::net::TcpListener;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -210,7 +211,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     }
     stop.store(true, Ordering::Relaxed);
     let r = judge.report(wall_start.elapsed().as_secs_f64());
-    println!("{}", r.summary());
+    let _ = writeln!(std::io::stdout(), "{}", r.summary());
     write_report(args, &r)?;
     let lms_result = lms.join();
     let nav_result = nav.join();

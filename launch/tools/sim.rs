@@ -28,7 +28,12 @@ pub fn run(args: &SimArgs) -> Outcome {
     if show {
         eprintln!();
     }
-    println!("{} [planner: {}]", report.summary(), mission);
+    let _ = writeln!(
+        std::io::stdout(),
+        "{} [planner: {}]",
+        report.summary(),
+        mission
+    );
     if let Some(path) = &args.report {
         let text = serde_json::to_string(&report).map_err(exit::runtime)?;
         std::fs::write(path, text)

@@ -67,8 +67,8 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
     wait_loop(
         &[(&tracks as &dyn Input, Some(Duration::from_millis(500)))],
         // Short, so a lost tracker is answered with a hold within a few
-        // scan periods even at a time-scale; a tick with fresh tracks
-        // since the last cycle does nothing.
+        // scan periods even at a time-scale; a tick within 20 ms of the
+        // last cycle does nothing.
         Some(Duration::from_millis(20)),
         |wake| {
             if matches!(wake, Wake::Tick) && last_cycle.elapsed() < Duration::from_millis(20) {

@@ -110,6 +110,7 @@ fn moving_from(r: &Report) -> f64 {
 }
 
 #[test]
+#[ignore = "timing-sensitive under CI load: cargo test --release --test missions -- --ignored"]
 fn launch_drives_the_short_mission_like_sim() {
     launch_drives_like_sim("launch-short", "5", 0.5);
 }

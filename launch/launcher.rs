@@ -228,17 +228,17 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             .iter()
             .filter(|s| !matches!(s.phase, Phase::Done))
             .count();
-        let total_restarts: u32 = services.iter().map(|s| s.restarts).sum();
-        let summary = format!("{running}/{expected} services up, {total_restarts} restart(s)");
-        if running == expected && expected > 0 {
-            systemd.ready(&summary);
+        let restarts: u32 = services.iter().map(|s| s.restarts).sum();
+        let summary = || format!("{running}/{expected} services up, {restarts} restart(s)");
+        if running == expected && expected > 0 && !systemd.ready_sent() {
+            systemd.ready(&summary());
         }
         if escalated.is_none() {
             systemd.watchdog();
         }
         if now >= next_status {
             next_status = now + Duration::from_secs(1);
-            systemd.status(&summary);
+            systemd.status(&summary());
         }
         // At 10 Hz, and at once when a service changed phase or restarted
         // (`agv status` and the fault tests see a death within a tick).
@@ -250,7 +250,6 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             fill_state(&services, escalated.is_some(), &mut state);
             let _ = state_out.publish(*state, MonotonicClock.now());
         }
-        let restarts: u32 = services.iter().map(|s| s.restarts).sum();
         // Its error counter carries the restarts, for `agv status`.
         let _ = own_beat.beat(
             MonotonicClock.now(),

@@ -67,6 +67,11 @@ impl Notifier {
         }
     }
 
+    /// Whether `READY=1` went out already.
+    pub fn ready_sent(&self) -> bool {
+        self.ready_sent
+    }
+
     /// `READY=1`, once.
     pub fn ready(&mut self, status: &str) {
         if !self.ready_sent {

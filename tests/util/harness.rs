@@ -138,13 +138,7 @@ impl TestDomain {
 
     /// Waits (bounded) for a child started with `spawn` to exit by itself.
     pub fn wait_for_exit(&mut self, pid: u32) -> ExitStatus {
-        let index = self
-            .children
-            .iter()
-            .position(|c| c.id() == pid)
-            .expect("a child of this domain");
-        let child = self.children.remove(index);
-        reap_within_watchdog(child, &format!("pid {pid}"))
+        self.wait_for_exit_within(pid, WATCHDOG)
     }
 
     /// `agv echo TOPIC --json --count N`: exactly `count` samples, parsed.

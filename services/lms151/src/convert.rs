@@ -55,14 +55,7 @@ pub fn to_scan_frame(
         }
         let raw = dist.values[i];
         let range = (f32::from(raw) * dist.scale + dist.offset) * 0.001;
-        let status = match raw {
-            0 => BeamStatus::NoEcho,
-            // 1 = dazzled; 2..=15 reserved: not a distance either way.
-            1..=15 => BeamStatus::Invalid,
-            _ if !range.is_finite() => BeamStatus::Invalid,
-            _ if range > range_max_m => BeamStatus::BeyondRange,
-            _ => BeamStatus::Valid,
-        };
+        let status = BeamStatus::of_reading(raw, range, range_max_m);
         out.beam_status[i] = status.into();
         out.ranges_m[i] = if status == BeamStatus::Valid {
             range

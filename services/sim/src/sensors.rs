@@ -92,11 +92,7 @@ pub fn scan_frame(
     out.count = SCAN_BEAMS as u32;
     for (i, &mm) in ranges_mm.iter().enumerate() {
         let range = f32::from(mm) * 0.001;
-        let status = match mm {
-            0 => BeamStatus::NoEcho,
-            _ if range > range_max => BeamStatus::BeyondRange,
-            _ => BeamStatus::Valid,
-        };
+        let status = BeamStatus::of_reading(mm, range, range_max);
         out.beam_status[i] = status.into();
         out.ranges_m[i] = if status == BeamStatus::Valid {
             range

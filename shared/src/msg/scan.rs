@@ -91,6 +91,22 @@ impl Default for ScanFrame {
     }
 }
 
+impl BeamStatus {
+    /// What an LMS-151 distance reading means (the driver's conversion, and
+    /// the simulation's, which skips the protocol): raw 0 is no echo, 1-15
+    /// are device codes (1 dazzled, the rest reserved), a non-finite range
+    /// is invalid, one beyond `range_max_m` is outside the planning range.
+    pub fn of_reading(raw: u16, range_m: f32, range_max_m: f32) -> Self {
+        match raw {
+            0 => BeamStatus::NoEcho,
+            1..=15 => BeamStatus::Invalid,
+            _ if !range_m.is_finite() => BeamStatus::Invalid,
+            _ if range_m > range_max_m => BeamStatus::BeyondRange,
+            _ => BeamStatus::Valid,
+        }
+    }
+}
+
 impl ScanFrame {
     /// Beams in use, clamped to the capacity so a corrupt count cannot index
     /// out of bounds.

@@ -6,7 +6,9 @@ use agv_shared::domain::Domain;
 use agv_shared::topics;
 use agv_shared::transport::Subscriber;
 use anyhow::Context as _;
+use core::time::Duration;
 use iceoryx2::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// An open domain with this process's node and clock.
 pub struct Context {
@@ -16,6 +18,7 @@ pub struct Context {
     pub node: Node<ipc::Service>,
     /// The run's clock.
     pub clock: RunClock,
+    stopping: AtomicBool,
 }
 
 impl Context {
@@ -54,6 +57,23 @@ impl Context {
             domain,
             node,
             clock,
+            stopping: AtomicBool::new(false),
         })
+    }
+
+    /// Waits up to `timeout` for iceoryx2 events; false once SIGINT or
+    /// SIGTERM arrived, and every time after: iceoryx2 reports a signal to
+    /// one `Node::wait` only, and a driver deep in a retry loop asks more
+    /// than once on its way out (a swallowed SIGTERM kept the NAV-200
+    /// driver polling until the launcher's SIGKILL).
+    pub fn keep_running(&self, timeout: Duration) -> bool {
+        if self.stopping.load(Ordering::Relaxed) {
+            return false;
+        }
+        if self.node.wait(timeout).is_err() {
+            self.stopping.store(true, Ordering::Relaxed);
+            return false;
+        }
+        true
     }
 }

@@ -333,7 +333,6 @@ fn slowest(report: &Report, from: f64, to: f64) -> f64 {
 }
 
 #[test]
-#[ignore = "timing-sensitive under CI load: cargo test --release --test missions -- --ignored"]
 fn every_service_killed_in_turn_during_a_mission_and_the_goal_is_still_reached() {
     let mut m = Mission::start("faults", "thesis-transversal", |t| t);
     let scans = Subscriber::polling(&m.node, &topics::SCAN_FRONT).unwrap();

@@ -34,7 +34,7 @@ pub fn run(common: &Common, args: &DriveArgs) -> Outcome {
     loop {
         if simulated {
             while ctx.clock.now() < next_sim {
-                if ctx.node.wait(Duration::from_micros(500)).is_err() {
+                if !ctx.keep_running(Duration::from_micros(500)) {
                     return Ok(());
                 }
             }

@@ -59,7 +59,7 @@ impl Events for Publish<'_> {
             stats.errors() + self.failures,
         );
         // SIGINT/SIGTERM end the driver.
-        self.ctx.node.wait(Duration::ZERO).is_ok()
+        self.ctx.keep_running(Duration::ZERO)
     }
 }
 

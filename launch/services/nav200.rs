@@ -72,7 +72,7 @@ impl Events for Publish<'_> {
         let _ = self
             .heartbeat
             .beat(self.ctx.clock.now(), state, stats.positions, stats.errors());
-        self.ctx.node.wait(Duration::ZERO).is_ok()
+        self.ctx.keep_running(Duration::ZERO)
     }
 }
 

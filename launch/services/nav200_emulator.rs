@@ -73,7 +73,7 @@ pub fn run(common: &Common, args: &Nav200EmulatorArgs) -> Outcome {
         &clock,
         |replies| {
             let _ = heartbeat.beat(ctx.clock.now(), ServiceState::Running, replies, 0);
-            if ctx.node.wait(Duration::ZERO).is_err() {
+            if !ctx.keep_running(Duration::ZERO) {
                 stop.store(true, Ordering::Relaxed);
             }
         },

@@ -136,7 +136,7 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
         timer.wait();
         // Signals are looked at every 100 steps, and at once when the wheel
         // loop is gone (a shutdown stops it first).
-        if (steps.is_multiple_of(100) || missed) && ctx.node.wait(Duration::ZERO).is_err() {
+        if (steps.is_multiple_of(100) || missed) && !ctx.keep_running(Duration::ZERO) {
             break;
         }
     }

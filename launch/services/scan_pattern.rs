@@ -91,7 +91,7 @@ pub fn run(common: &Common, args: &ScanPatternArgs) -> Outcome {
         // Absolute schedule: the rate does not drift with the send time.
         next += period;
         let wait = next.saturating_duration_since(std::time::Instant::now());
-        if ctx.node.wait(wait).is_err() {
+        if !ctx.keep_running(wait) {
             break; // SIGINT / SIGTERM
         }
     }

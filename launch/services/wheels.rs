@@ -175,7 +175,7 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
         cycle_allocations += allocations() - before;
         cycle_time_max_ns = cycle_time_max_ns.max(MonotonicClock::now_ns() - woke_ns);
         // Termination requests are checked outside the timed part.
-        if cycles.is_multiple_of(100) && ctx.node.wait(Duration::ZERO).is_err() {
+        if cycles.is_multiple_of(100) && !ctx.keep_running(Duration::ZERO) {
             break;
         }
     }

@@ -165,7 +165,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let t0 = ctx.clock.now();
     let mut updates = 0u64;
     // 1 ms: the emulators pace on this time, so its step is their jitter.
-    while ctx.node.wait(Duration::from_millis(1)).is_ok() {
+    while ctx.keep_running(Duration::from_millis(1)) {
         let now = ctx.clock.now();
         let t_s = match common.clock {
             ClockKind::Sim => now.secs_f64(),

@@ -26,7 +26,7 @@ pub fn run(common: &Common, args: &GoalArgs) -> Outcome {
         .map_err(exit::runtime)?
         .is_none_or(|p| p.subscribers == 0)
     {
-        if Instant::now() >= deadline || ctx.node.wait(Duration::from_millis(20)).is_err() {
+        if Instant::now() >= deadline || !ctx.keep_running(Duration::from_millis(20)) {
             return Err(exit::runtime(anyhow::anyhow!(
                 "no planner is listening on `goal` in domain {} (waited {:?})",
                 common.domain,

@@ -68,7 +68,7 @@ pub(crate) fn follow<T: Sample>(
         return failure.map_or(Ok(()), Err);
     }
     let mut next_tick = std::time::Instant::now() + tick;
-    while ctx.node.wait(Duration::from_millis(1)).is_ok() {
+    while ctx.keep_running(Duration::from_millis(1)) {
         if drain(sub)?.is_break() {
             return Ok(());
         }

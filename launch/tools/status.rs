@@ -50,7 +50,7 @@ pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
         if let Some(s) = supervision.poll_latest().map_err(exit::runtime)? {
             launcher = Some(s);
         }
-        if ctx.node.wait(Duration::from_millis(10)).is_err() {
+        if !ctx.keep_running(Duration::from_millis(10)) {
             break;
         }
     }

@@ -87,6 +87,8 @@ pub enum Command {
     Goal(GoalArgs),
     /// Publish drive commands (speed, heading) at a rate: jog the vehicle.
     Drive(DriveArgs),
+    /// Record the domain's topics into an MCAP file (Foxglove opens it).
+    Record(crate::record::RecordArgs),
     /// Drive the thesis' 20 s speed and turn profile (Figs. 5.2-5.6) through
     /// the servo and the plant model, in process, and report the errors.
     Profile(ProfileArgs),
@@ -135,6 +137,8 @@ pub struct ProfileArgs {
 /// The services `agv run` can start.
 #[derive(Debug, Subcommand)]
 pub enum RunService {
+    /// The recorder (`agv record`) as a supervised service.
+    Record(crate::record::RecordArgs),
     /// Publish a deterministic synthetic scan (for tests and tool checks):
     /// every field is a function of the sequence number.
     ScanPattern(ScanPatternArgs),
@@ -374,6 +378,10 @@ pub struct LaunchArgs {
     /// Where the world writes the run report (fills `{report}`).
     #[arg(long, value_name = "FILE", default_value = "agv-report.json")]
     pub report: std::path::PathBuf,
+    /// Record the run into this MCAP file (`agv record` as the first
+    /// service; open it in Foxglove, or `agv replay` it).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<std::path::PathBuf>,
 }
 
 /// `agv run wheels`.

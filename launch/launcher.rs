@@ -84,9 +84,12 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             .map(|s| (s.start[0], s.start[1], s.start_heading_rad.to_degrees())),
         report: Some(args.report.display().to_string()),
     };
-    let spec = loaded
+    let mut spec = loaded
         .expand(&args.file, &placeholders)
         .map_err(exit::config)?;
+    if let Some(output) = &args.record {
+        spec = spec.with_recorder(output, scenario_path.as_deref());
+    }
     let domain = Domain::new(&common.domain).map_err(exit::config)?;
     let node = domain.node("launcher").map_err(exit::runtime)?;
     // A simulated mission ends on its own; a vehicle runs until stopped.
@@ -123,6 +126,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     tracing::info!(file = %args.file.display(), domain = domain.name(), services = services.len(), "launching");
     let started = Instant::now();
     let mut escalated: Option<String> = None;
+    let mut stranded: Option<String> = None;
 
     while node.wait(TICK).is_ok() {
         let now = Instant::now();
@@ -219,6 +223,23 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
                 Phase::Done => Phase::Done,
             };
         }
+        // A dependency that stopped for good strands its dependants: waiting
+        // for it would hang the launch.
+        let stranded_now = services.iter().find_map(|s| {
+            let waiting = matches!(s.phase, Phase::Waiting { .. });
+            let gone = s.spec.after.iter().find(|d| {
+                services
+                    .iter()
+                    .any(|o| &o.spec.name == *d && matches!(o.phase, Phase::Done))
+            });
+            gone.filter(|_| waiting)
+                .map(|d| format!("{} cannot start: {d} stopped for good", s.spec.name))
+        });
+        if let Some(why) = stranded_now {
+            tracing::error!("{why}");
+            stranded = Some(why);
+            break;
+        }
         ticks += 1;
         let running = services
             .iter()
@@ -273,6 +294,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     systemd.stopping(
         match (&escalated, ended) {
             (Some(name), _) => format!("stopping: {name} exceeded its restart limit"),
+            (None, _) if stranded.is_some() => "stopping: a dependency stopped for good".to_owned(),
             (None, Some(end)) => format!("stopping: mission over ({end:?})"),
             (None, None) => "stopping".to_owned(),
         }
@@ -292,6 +314,11 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     if let Some(name) = escalated {
         return Err(Failure::Runtime(anyhow::anyhow!(
             "{name} exceeded its restart limit; the system was stopped"
+        )));
+    }
+    if let Some(why) = stranded {
+        return Err(Failure::Runtime(anyhow::anyhow!(
+            "{why}; the system was stopped"
         )));
     }
     match ended {

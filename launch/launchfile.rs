@@ -287,6 +287,49 @@ pub struct Placeholders {
 }
 
 impl LaunchSpec {
+    /// The spec with `agv record -o output` first and every other service
+    /// after it, so the recording holds each service's first sample (`agv
+    /// replay` needs the planner's whole history). Never restarted: a new
+    /// recorder would overwrite the file.
+    pub fn with_recorder(mut self, output: &Path, scenario: Option<&str>) -> Self {
+        let mut run = vec![
+            "record".to_owned(),
+            "-o".to_owned(),
+            output.display().to_string(),
+        ];
+        if let Some(s) = scenario {
+            run.extend(["--scenario".to_owned(), s.to_owned()]);
+        }
+        for service in &mut self.services {
+            service.after.push(RECORDER.to_owned());
+        }
+        self.services.insert(
+            0,
+            ServiceSpec {
+                name: RECORDER.to_owned(),
+                run,
+                after: Vec::new(),
+                restart: RestartRules {
+                    policy: RestartPolicy::Never,
+                    backoff: Duration::from_millis(100),
+                    backoff_max: Duration::from_millis(100),
+                    max_restarts: 0,
+                    window: Duration::from_secs(1),
+                },
+                heartbeat_timeout: Duration::from_millis(default_heartbeat()),
+                critical: false,
+                rt_priority: None,
+                cpu: None,
+            },
+        );
+        self
+    }
+}
+
+/// The service `agv launch --record` adds.
+pub const RECORDER: &str = "recorder";
+
+impl LaunchSpec {
     /// The spec with every placeholder in the services' arguments filled
     /// in; an unknown placeholder or one without a value is an error that
     /// names the service.

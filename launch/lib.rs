@@ -10,6 +10,7 @@ pub mod launcher;
 pub mod launchfile;
 pub mod mission;
 pub mod profile;
+pub mod record;
 pub mod reference;
 pub mod rt;
 pub mod sd_notify;

@@ -18,6 +18,7 @@ fn main() -> ExitCode {
     init_logging();
     let outcome = match cli.command {
         Command::Run { service } => match service {
+            RunService::Record(args) => agv::record::run(&cli.common, &args),
             RunService::ScanPattern(args) => scan_pattern::run(&cli.common, &args),
             RunService::SimClock(args) => sim_clock::run(&cli.common, &args),
             RunService::Wheels(args) => wheels::run(&cli.common, &args),
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
         Command::Status(args) => tools::status::run(&cli.common, &args),
         Command::Scenario { file } => tools::scenario::run(&file),
         Command::Sim(args) => tools::sim::run(&args),
+        Command::Record(args) => agv::record::run(&cli.common, &args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -143,6 +143,7 @@ pub fn run(
                 tracker.step(&scan, pose, t_s, &mut tracks);
                 tracks.header = Header { seq, stamp_ns: now };
                 tracks.scan_seq = seq;
+                tracks.pose_stamp_ns = p.header.stamp_ns;
                 for t in tracks.tracks() {
                     tracing::trace!(
                         t_s,
@@ -160,15 +161,13 @@ pub fn run(
                 score.observe(&scenario.obstacles, &tracks, t_s);
                 judge.set_tracking(score.report());
             }
-            let decision = planner.step(
-                &PlannerInputs {
-                    scan: Some(&scan),
-                    pose: fused.as_ref(),
-                    tracks: fused.is_some().then_some(&*tracks),
-                    goal: Some(&goal),
-                },
-                now,
-            );
+            let based_on = PlannerInputs {
+                scan: Some(&scan),
+                pose: fused.as_ref(),
+                tracks: fused.is_some().then_some(&*tracks),
+                goal: Some(&goal),
+            };
+            let decision = planner.step(&based_on, now);
             mission = decision.mission;
             tracing::debug!(
                 t_s,
@@ -184,7 +183,7 @@ pub fn run(
                 movers = decision.movers,
                 "planner"
             );
-            let mut cmd = decision.command(now, (0.3e9) as u64, now);
+            let mut cmd = decision.command(now, (0.3e9) as u64, &based_on, false);
             cmd.header.seq = seq;
             command = Some(cmd);
         }

@@ -56,6 +56,7 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
     let mut list: Box<TrackList> = Box::default();
     let mut have_tracks = false;
     let mut goal = fallback_goal;
+    let mut goal_from_topic = false;
     let mut pose = None;
     let valid_for = Duration::from_secs_f64(config.command_valid_s);
     let (mut cycles, mut errors) = (0u64, 0u64);
@@ -86,6 +87,7 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
                 .drain(|g| {
                     if g.x_m.is_finite() && g.y_m.is_finite() {
                         goal = Some(*g);
+                        goal_from_topic = true;
                     }
                 })
                 .is_ok();
@@ -114,21 +116,23 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
                 Wake::Tick | Wake::PublisherGone(_) => {}
             }
             let now = ctx.clock.now();
-            let decision = planner.step(
-                &Inputs {
-                    scan: have_scan.then_some(&*scan),
-                    pose: pose.as_ref(),
-                    tracks: have_tracks.then_some(&*list),
-                    goal: goal.as_ref(),
-                },
-                now.ns(),
-            );
+            let based_on = Inputs {
+                scan: have_scan.then_some(&*scan),
+                pose: pose.as_ref(),
+                tracks: have_tracks.then_some(&*list),
+                goal: goal.as_ref(),
+            };
+            let decision = planner.step(&based_on, now.ns());
             if last_mission != Some(decision.mission) {
                 tracing::debug!(mission = decision.mission.as_str(), hold = ?decision.hold, "mission");
                 last_mission = Some(decision.mission);
             }
-            let source = if have_scan { scan.header.stamp_ns } else { now.ns() };
-            let command = decision.command(now.ns(), valid_for.as_nanos() as u64, source);
+            let command = decision.command(
+                now.ns(),
+                valid_for.as_nanos() as u64,
+                &based_on,
+                goal_from_topic,
+            );
             if commands.publish(command, now).is_err() {
                 errors += 1;
             }

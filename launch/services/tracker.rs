@@ -57,6 +57,7 @@ pub fn run(common: &Common, args: &TrackerArgs) -> Outcome {
                             errors += 1;
                             return;
                         };
+                        let pose_stamp_ns = pose.header.stamp_ns;
                         let pose = Pose {
                             x: pose.x_m,
                             y: pose.y_m,
@@ -64,6 +65,7 @@ pub fn run(common: &Common, args: &TrackerArgs) -> Outcome {
                         };
                         tracker.step(scan, pose, stamp as f64 * 1e-9, &mut out);
                         out.scan_seq = scan.header.seq;
+                        out.pose_stamp_ns = pose_stamp_ns;
                         if tracks
                             .publish(*out, agv_shared::clock::Stamp(stamp))
                             .is_err()

@@ -13,6 +13,7 @@ use crate::topics::{MAX_NODES, Topic};
 use core::cell::Cell;
 use core::ops::ControlFlow;
 use core::time::Duration;
+use iceoryx2::identifiers::UniquePublisherId;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
@@ -247,7 +248,8 @@ pub struct ReceiveStats {
     pub received: u64,
     /// Samples missing between received ones (overwritten or never sent).
     pub lost: u64,
-    /// Times the sequence went backwards: a publisher restarted.
+    /// Publishers seen after the first: a restarted one, or a second one
+    /// (the launcher's stop on `drive/command`).
     pub publisher_restarts: u64,
     /// The last sequence number seen.
     pub last_seq: Option<u64>,
@@ -262,7 +264,14 @@ pub struct Subscriber<T: Sample> {
     listener: Option<Listener<ipc::Service>>,
     latest: Cell<Option<T>>,
     stats: Cell<ReceiveStats>,
+    // Sequence numbers count per publisher: gaps are measured against the
+    // same publisher's last sample, so two publishers interleaving are no
+    // loss. Fixed slots: accounting runs in the wheel loop's cycle.
+    last_by_publisher: Cell<[Option<(UniquePublisherId, u64)>; PUBLISHER_SLOTS]>,
+    next_slot: Cell<usize>,
 }
+
+const PUBLISHER_SLOTS: usize = 4;
 
 impl<T: Sample> Subscriber<T> {
     /// A subscriber on `topic` for `node` that can sleep in a [`wait_loop`]
@@ -308,6 +317,8 @@ impl<T: Sample> Subscriber<T> {
             listener,
             latest: Cell::new(None),
             stats: Cell::new(ReceiveStats::default()),
+            last_by_publisher: Cell::new([None; PUBLISHER_SLOTS]),
+            next_slot: Cell::new(0),
         })
     }
 
@@ -329,7 +340,7 @@ impl<T: Sample> Subscriber<T> {
                 })?;
             let Some(sample) = sample else { break };
             let payload: &T = sample.payload();
-            self.account(payload.header().seq);
+            self.account(sample.header().publisher_id(), payload.header().seq);
             visit(payload);
             self.latest.set(Some(*payload));
             n += 1;
@@ -360,16 +371,33 @@ impl<T: Sample> Subscriber<T> {
         self.topic
     }
 
-    fn account(&self, seq: u64) {
+    fn account(&self, publisher: UniquePublisherId, seq: u64) {
         let mut stats = self.stats.get();
         stats.received += 1;
-        if self.topic.qos.max_publishers <= 2 {
-            match stats.last_seq {
-                Some(last) if seq > last => stats.lost += seq - last - 1,
-                Some(last) if seq <= last => stats.publisher_restarts += 1,
-                _ => {}
+        let mut slots = self.last_by_publisher.get();
+        match slots.iter_mut().flatten().find(|(id, _)| *id == publisher) {
+            Some((_, last)) => {
+                if seq > *last {
+                    stats.lost += seq - *last - 1;
+                } else {
+                    stats.publisher_restarts += 1;
+                }
+                *last = seq;
+            }
+            None => {
+                if slots.iter().any(Option::is_some) {
+                    stats.publisher_restarts += 1;
+                }
+                // A free slot, else the one taken longest ago.
+                let i = slots.iter().position(Option::is_none).unwrap_or_else(|| {
+                    let i = self.next_slot.get();
+                    self.next_slot.set((i + 1) % PUBLISHER_SLOTS);
+                    i
+                });
+                slots[i] = Some((publisher, seq));
             }
         }
+        self.last_by_publisher.set(slots);
         stats.last_seq = Some(seq);
         self.stats.set(stats);
     }

@@ -13,7 +13,7 @@ use crate::velocity::{Action, Policy, PolicyConfig, Vehicle};
 use crate::{Pose, dist, wrap};
 use agv_shared::msg::{
     DriveCommand, DriveMode, FusedPose, Goal, Header, MissionState, PoseStatus, ScanFrame,
-    TrackList,
+    TrackList, inputs,
 };
 
 /// The planner's settings.
@@ -155,19 +155,49 @@ impl Decision {
         }
     }
 
-    /// The drive command for the wheel loop.
-    pub fn command(&self, now_ns: u64, valid_for_ns: u64, source_stamp_ns: u64) -> DriveCommand {
+    /// The drive command for the wheel loop, naming the inputs it was
+    /// decided on (`goal_from_topic`: the goal is a `goal` sample, not the
+    /// configured one).
+    pub fn command(
+        &self,
+        now_ns: u64,
+        valid_for_ns: u64,
+        based_on: &Inputs,
+        goal_from_topic: bool,
+    ) -> DriveCommand {
+        let mut used = 0;
+        let mut stamp_of = |bit: u8, header: Option<&Header>| {
+            header.map_or(0, |h| {
+                used |= bit;
+                h.stamp_ns
+            })
+        };
+        let source_stamp_ns = stamp_of(inputs::SCAN, based_on.scan.map(|s| &s.header));
+        let pose_stamp_ns = stamp_of(inputs::POSE, based_on.pose.map(|p| &p.header));
+        let tracks_stamp_ns = stamp_of(inputs::TRACKS, based_on.tracks.map(|t| &t.header));
+        let goal_stamp_ns = stamp_of(
+            inputs::GOAL,
+            based_on.goal.filter(|_| goal_from_topic).map(|g| &g.header),
+        );
         DriveCommand {
             header: Header {
                 seq: 0,
                 stamp_ns: now_ns,
             },
             valid_until_ns: now_ns.saturating_add(valid_for_ns),
-            source_stamp_ns,
+            source_stamp_ns: if used & inputs::SCAN != 0 {
+                source_stamp_ns
+            } else {
+                now_ns
+            },
+            pose_stamp_ns,
+            tracks_stamp_ns,
+            goal_stamp_ns,
             speed_mps: self.speed as f32,
             heading_rad: self.heading as f32,
             mode: self.mode.into(),
             mission: self.mission.into(),
+            inputs: used,
             ..DriveCommand::default()
         }
     }

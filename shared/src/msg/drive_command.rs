@@ -35,18 +35,39 @@ wire_enum! {
     }
 }
 
-/// Speed and heading reference, as in the thesis (Ch. 3).
+/// Which inputs a decision had: bits of [`DriveCommand::inputs`].
+pub mod inputs {
+    /// A scan ([`super::DriveCommand::source_stamp_ns`]).
+    pub const SCAN: u8 = 1;
+    /// A fused pose ([`super::DriveCommand::pose_stamp_ns`]).
+    pub const POSE: u8 = 2;
+    /// A track list ([`super::DriveCommand::tracks_stamp_ns`]).
+    pub const TRACKS: u8 = 4;
+    /// A goal from the `goal` topic ([`super::DriveCommand::goal_stamp_ns`]);
+    /// without it, the planner's configured goal if any.
+    pub const GOAL: u8 = 8;
+}
+
+/// Speed and heading reference, as in the thesis (Ch. 3). It names the
+/// samples its decision was based on, so a recorded run can be replayed
+/// decision by decision (`agv replay`) and latency measured end to end.
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[repr(C)]
-#[type_name("agv::DriveCommand.v1")]
+#[type_name("agv::DriveCommand.v2")]
 pub struct DriveCommand {
     /// Sequence number and when the command was decided.
     pub header: Header,
     /// After this the wheel loop treats the command as missing and stops, ns.
     pub valid_until_ns: u64,
-    /// Stamp of the newest input (scan) the decision was based on, ns; for
-    /// end-to-end latency.
+    /// Stamp of the scan the decision was based on, ns (the command's own
+    /// stamp without one); for end-to-end latency.
     pub source_stamp_ns: u64,
+    /// Stamp of the fused pose it used, ns.
+    pub pose_stamp_ns: u64,
+    /// Stamp of the track list it used (that of its scan), ns.
+    pub tracks_stamp_ns: u64,
+    /// Stamp of the goal sample it used, ns.
+    pub goal_stamp_ns: u64,
     /// Forward speed reference, m/s.
     pub speed_mps: f32,
     /// Heading reference in the world frame, rad.
@@ -55,10 +76,12 @@ pub struct DriveCommand {
     pub mode: u8,
     /// [`MissionState`] as `u8`.
     pub mission: u8,
+    /// Which of the stamps above name an input: [`inputs`] bits.
+    pub inputs: u8,
     /// Explicit padding.
-    pub _reserved: [u8; 6],
+    pub _reserved: [u8; 5],
 }
-sample!(DriveCommand, "agv::DriveCommand.v1", size = 48, align = 8);
+sample!(DriveCommand, "agv::DriveCommand.v2", size = 72, align = 8);
 
 impl DriveCommand {
     /// The mode; an unknown byte reads as an emergency stop.

@@ -23,7 +23,7 @@ mod tracks;
 mod wheel_state;
 
 pub use clock_tick::ClockTick;
-pub use drive_command::{DriveCommand, DriveMode, MissionState};
+pub use drive_command::{DriveCommand, DriveMode, MissionState, inputs};
 pub use fused_pose::{FusedPose, PoseStatus};
 pub use goal::Goal;
 pub use header::Header;
@@ -42,7 +42,7 @@ use core::fmt::Debug;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// What the transport needs to know about a sample type.
-pub trait Sample: Debug + Copy + ZeroCopySend + 'static {
+pub trait Sample: Debug + Copy + Send + ZeroCopySend + 'static {
     /// The iceoryx2 type name, `agv::<Type>.v<N>`.
     const TYPE_NAME: &'static str;
     /// Sequence number and stamp.
@@ -132,8 +132,8 @@ mod tests {
         assert_layout::<ScanFrame>(7632, 8);
         assert_layout::<NavPose>(64, 8);
         assert_layout::<FusedPose>(144, 8);
-        assert_layout::<TrackList>(8224, 8);
-        assert_layout::<DriveCommand>(48, 8);
+        assert_layout::<TrackList>(8232, 8);
+        assert_layout::<DriveCommand>(72, 8);
         assert_layout::<MotorCommand>(40, 8);
         assert_layout::<MotorFeedback>(40, 8);
         assert_layout::<WheelState>(192, 8);

@@ -71,12 +71,14 @@ pub struct Track {
 /// The tracker's output for one scan.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[repr(C)]
-#[type_name("agv::TrackList.v1")]
+#[type_name("agv::TrackList.v2")]
 pub struct TrackList {
     /// Sequence number; the stamp is the scan's.
     pub header: Header,
     /// Sequence number of the scan this list was computed from.
     pub scan_seq: u64,
+    /// Stamp of the fused pose the scan was placed in the world with, ns.
+    pub pose_stamp_ns: u64,
     /// Tracks in use, at most [`TRACK_CAPACITY`].
     pub count: u32,
     /// Tracks left out of this sample for lack of capacity.
@@ -85,13 +87,14 @@ pub struct TrackList {
     #[serde(with = "serde_array")]
     pub tracks: [Track; TRACK_CAPACITY],
 }
-sample!(TrackList, "agv::TrackList.v1", size = 8224, align = 8);
+sample!(TrackList, "agv::TrackList.v2", size = 8232, align = 8);
 
 impl Default for TrackList {
     fn default() -> Self {
         Self {
             header: Header::default(),
             scan_seq: 0,
+            pose_stamp_ns: 0,
             count: 0,
             overflow_dropped: 0,
             tracks: [Track::default(); TRACK_CAPACITY],

@@ -1,0 +1,292 @@
+//! `agv record -o FILE.mcap`: every chosen topic of the domain into an MCAP
+//! file. The recorder is one more subscriber with its own queues: it never
+//! slows a publisher (iceoryx2 overwrites the oldest sample of a full
+//! subscriber queue), and what it missed is counted from the samples'
+//! sequence numbers and reported, in the log and in the file.
+//!
+//! Each sample is written twice: exactly, as postcard on the channel named
+//! like the topic (`scan/front`, message encoding `postcard`, for `agv
+//! replay`), and as a Foxglove view on a `/`-channel ([`foxglove`]). The
+//! subscriber thread only copies samples into a bounded crossbeam channel;
+//! a writer thread encodes and writes, so a slow disk delays the file, not
+//! the draining.
+pub mod file;
+pub mod foxglove;
+
+use crate::cli::{Common, parse_duration};
+use crate::context::Context;
+use crate::exit::{self, Outcome};
+use agv_shared::clock::Clock;
+use agv_shared::heartbeat::HeartbeatSender;
+use agv_shared::msg::{Sample, ServiceState};
+use agv_shared::topics::{self, Topic, TopicVisitor};
+use agv_shared::transport::{Subscriber, TransportError};
+use anyhow::Context as _;
+use clap::Args;
+use core::time::Duration;
+use crossbeam_channel::{Sender, TrySendError};
+use iceoryx2::prelude::*;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// `agv record`.
+#[derive(Debug, Clone, Args)]
+#[command(
+    after_help = "Channels: each topic exactly (postcard, for `agv replay`) and as a \
+Foxglove view (/scan LaserScan, /tf, /pose/* PoseInFrame, /tracks SceneUpdate, the rest as JSON).\n\n\
+Example:\n  agv record -o run.mcap --duration 30s"
+)]
+pub struct RecordArgs {
+    /// The MCAP file to write (replaced if it exists).
+    #[arg(short, long, value_name = "FILE.mcap")]
+    pub output: PathBuf,
+    /// Topics to record, comma-separated [default: scan/front, pose/nav,
+    /// pose/fused, pose/true, tracks, drive/command, goal, wheels/state].
+    #[arg(long, value_delimiter = ',', value_name = "TOPIC,...")]
+    pub topics: Vec<String>,
+    /// Stop after this long (wall time, e.g. 30s); default: until SIGINT or
+    /// SIGTERM.
+    #[arg(long, value_parser = parse_duration)]
+    pub duration: Option<Duration>,
+    /// The scenario being run, noted in the file for `agv replay`.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+}
+
+/// What `agv record` takes without `--topics`.
+pub const DEFAULT_TOPICS: &[&str] = &[
+    "scan/front",
+    "pose/nav",
+    "pose/fused",
+    "pose/true",
+    "tracks",
+    "drive/command",
+    "goal",
+    "wheels/state",
+];
+
+/// Topics faster than anyone looks at them, recorded every 10 ms of the
+/// run's clock (their newest sample), not sample by sample.
+const DECIMATED: &[&str] = &["pose/true", "motor/command", "motor/feedback", "clock"];
+const DECIMATE_NS: u64 = 10_000_000;
+
+/// A sample on its way to the writer.
+pub struct Taken {
+    topic: &'static str,
+    log_ns: u64,
+    sample: Box<dyn Recordable>,
+}
+
+/// A sample the writer can encode both ways.
+trait Recordable: Send {
+    fn type_name(&self) -> &'static str;
+    fn stamp_ns(&self) -> u64;
+    fn raw(&self) -> Result<Vec<u8>, postcard::Error>;
+    fn views(&self, topic: &str) -> Vec<foxglove::View>;
+}
+
+impl<T: Sample + Serialize> Recordable for T {
+    fn type_name(&self) -> &'static str {
+        T::TYPE_NAME
+    }
+    fn stamp_ns(&self) -> u64 {
+        self.header().stamp_ns
+    }
+    fn raw(&self) -> Result<Vec<u8>, postcard::Error> {
+        postcard::to_allocvec(self)
+    }
+    fn views(&self, topic: &str) -> Vec<foxglove::View> {
+        foxglove::views(topic, self, T::TYPE_NAME, || {
+            serde_json::to_value(self).unwrap_or_default()
+        })
+    }
+}
+
+/// Counters for one topic.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct TopicCounts {
+    /// Samples handed to the writer.
+    pub recorded: u64,
+    /// Samples the publisher sent that this subscriber never saw
+    /// (sequence gaps; not counted on decimated topics).
+    pub lost: u64,
+    /// Samples dropped because the writer fell behind.
+    pub dropped: u64,
+}
+
+trait Tap {
+    fn topic(&self) -> &'static str;
+    fn take(&mut self, log_ns: u64, out: &Sender<Taken>) -> Result<(), TransportError>;
+    fn counts(&self) -> TopicCounts;
+}
+
+struct TopicTap<T: Sample> {
+    subscriber: Subscriber<T>,
+    decimate: bool,
+    last_ns: Option<u64>,
+    counts: TopicCounts,
+}
+
+fn send<T: Sample + Serialize>(
+    topic: &'static str,
+    sample: &T,
+    log_ns: u64,
+    out: &Sender<Taken>,
+    counts: &mut TopicCounts,
+) {
+    let taken = Taken {
+        topic,
+        log_ns,
+        sample: Box::new(*sample),
+    };
+    match out.try_send(taken) {
+        Ok(()) => counts.recorded += 1,
+        Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => counts.dropped += 1,
+    }
+}
+
+impl<T: Sample + Serialize> Tap for TopicTap<T> {
+    fn topic(&self) -> &'static str {
+        self.subscriber.topic().name
+    }
+
+    fn take(&mut self, log_ns: u64, out: &Sender<Taken>) -> Result<(), TransportError> {
+        let topic = self.subscriber.topic().name;
+        if self.decimate {
+            if self.last_ns.is_some_and(|t| log_ns < t + DECIMATE_NS) {
+                return Ok(());
+            }
+            let newest = self.subscriber.poll_latest()?;
+            if let Some(sample) = newest.filter(|s| Some(s.header().stamp_ns) != self.last_ns) {
+                self.last_ns = Some(sample.header().stamp_ns);
+                send(topic, &sample, log_ns, out, &mut self.counts);
+            }
+            return Ok(());
+        }
+        let counts = &mut self.counts;
+        self.subscriber
+            .drain(|s| send(topic, s, log_ns, out, counts))?;
+        Ok(())
+    }
+
+    fn counts(&self) -> TopicCounts {
+        TopicCounts {
+            lost: if self.decimate {
+                0
+            } else {
+                self.subscriber.stats().lost
+            },
+            ..self.counts
+        }
+    }
+}
+
+struct OpenTap<'a> {
+    node: &'a Node<ipc::Service>,
+}
+
+impl<'a> TopicVisitor for OpenTap<'a> {
+    type Output = Result<Box<dyn Tap + 'a>, TransportError>;
+    fn visit<T: Sample + Serialize>(self, topic: &'static Topic<T>) -> Self::Output {
+        Ok(Box::new(TopicTap {
+            subscriber: Subscriber::polling(self.node, topic)?,
+            decimate: DECIMATED.contains(&topic.name),
+            last_ns: None,
+            counts: TopicCounts::default(),
+        }))
+    }
+}
+
+/// Records until SIGINT/SIGTERM or `--duration`.
+pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
+    let names: Vec<String> = if args.topics.is_empty() {
+        DEFAULT_TOPICS.iter().map(|s| (*s).to_owned()).collect()
+    } else {
+        args.topics.clone()
+    };
+    let ctx = Context::open(common, "recorder")?;
+    let mut taps = Vec::new();
+    for name in &names {
+        let tap = topics::visit(name, OpenTap { node: &ctx.node })
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "no topic {name:?}; the topics are: {}",
+                    topics::ALL.join(", ")
+                )
+            })
+            .map_err(exit::config)?
+            .map_err(exit::runtime)?;
+        taps.push(tap);
+    }
+    let out = std::fs::File::create(&args.output)
+        .with_context(|| format!("creating {}", args.output.display()))
+        .map_err(exit::runtime)?;
+    let mut notes = vec![
+        ("domain".to_owned(), ctx.domain.name().to_owned()),
+        (
+            "clock".to_owned(),
+            format!("{:?}", common.clock).to_lowercase(),
+        ),
+        (
+            "agv_version".to_owned(),
+            env!("CARGO_PKG_VERSION").to_owned(),
+        ),
+    ];
+    if let Some(s) = &args.scenario {
+        notes.push(("scenario".to_owned(), s.display().to_string()));
+    }
+    let (tx, rx) = crossbeam_channel::bounded::<Taken>(8192);
+    let (counts_tx, counts_rx) = crossbeam_channel::bounded(1);
+    let writer = std::thread::Builder::new()
+        .name("mcap-writer".into())
+        .spawn(move || file::write(out, &rx, notes, &counts_rx))
+        .context("starting the writer thread")
+        .map_err(exit::runtime)?;
+    let mut heartbeat = HeartbeatSender::new(&ctx.node, "recorder").map_err(exit::runtime)?;
+    let until = args.duration.map(|d| Instant::now() + d);
+    tracing::info!(file = %args.output.display(), topics = ?names, "recording");
+    let mut errors = 0u64;
+    let mut cycles = 0u64;
+    while ctx.keep_running(Duration::from_millis(1)) && until.is_none_or(|t| Instant::now() < t) {
+        let now = ctx.clock.now();
+        for tap in &mut taps {
+            if tap.take(now.ns(), &tx).is_err() {
+                errors += 1;
+            }
+        }
+        cycles += 1;
+        let _ = heartbeat.beat(now, ServiceState::Running, cycles, errors);
+    }
+    // What is still queued arrived before the stop: take it too.
+    let now = ctx.clock.now().ns();
+    for tap in &mut taps {
+        let _ = tap.take(now, &tx);
+    }
+    let counts: Vec<(&'static str, TopicCounts)> =
+        taps.iter().map(|t| (t.topic(), t.counts())).collect();
+    let _ = counts_tx.send(counts.clone());
+    drop(tx);
+    let written = writer
+        .join()
+        .map_err(|_| exit::runtime(anyhow::anyhow!("the writer thread panicked")))?
+        .with_context(|| format!("writing {}", args.output.display()))
+        .map_err(exit::runtime)?;
+    for (topic, c) in &counts {
+        if c.lost + c.dropped > 0 {
+            tracing::warn!(
+                topic,
+                lost = c.lost,
+                dropped = c.dropped,
+                "recording is missing samples"
+            );
+        }
+    }
+    tracing::info!(
+        file = %args.output.display(),
+        messages = written,
+        recorded = ?counts.iter().map(|(t, c)| format!("{t}: {}", c.recorded)).collect::<Vec<_>>(),
+        "recording written"
+    );
+    Ok(())
+}

@@ -425,6 +425,12 @@ pub struct PlantArgs {
     /// loop's command before applying 0 V and moving on.
     #[arg(long, default_value = "5ms", value_parser = parse_duration)]
     pub lockstep_budget: Duration,
+    /// With `--clock sim`: before simulated time runs 10 ms past a scan,
+    /// wait up to this long (wall) for the planner's drive command answering
+    /// it, so a loaded machine slows the simulation down rather than the
+    /// planner falling behind it; 0 = do not wait.
+    #[arg(long, default_value = "0ms", value_parser = parse_duration)]
+    pub pace_planner: Duration,
 }
 
 /// `agv drive`.

@@ -4,6 +4,7 @@ pub mod lms151;
 pub mod lms151_emulator;
 pub mod nav200;
 pub mod nav200_emulator;
+pub mod pace;
 pub mod planner;
 pub mod plant;
 pub mod scan_pattern;

@@ -21,7 +21,13 @@ struct Publish<'a> {
     poses: Publisher<NavPose>,
     heartbeat: HeartbeatSender,
     last_valid: Option<Instant>,
+    last_idle: Option<Instant>,
+    stalls: u64,
 }
+
+/// A gap between the driver's idle calls this long is logged: the
+/// launcher's heartbeat deadline for it is 500 ms.
+const STALL: Duration = Duration::from_millis(250);
 
 impl Events for Publish<'_> {
     fn poll(&mut self, outcome: Poll, requested: Instant, received: Instant, stats: &DriverStats) {
@@ -61,6 +67,14 @@ impl Events for Publish<'_> {
     }
 
     fn idle(&mut self, stats: &DriverStats) -> bool {
+        let now = Instant::now();
+        if let Some(gap) = self.last_idle.map(|t| now - t).filter(|g| *g > STALL) {
+            self.stalls += 1;
+            if self.stalls.is_power_of_two() {
+                tracing::warn!(gap_ms = gap.as_millis() as u64, stalls = self.stalls, "driver loop stalled");
+            }
+        }
+        self.last_idle = Some(now);
         let fresh = self
             .last_valid
             .is_some_and(|t| t.elapsed() < Duration::from_millis(500));
@@ -84,6 +98,8 @@ pub fn run(common: &Common, args: &Nav200Args) -> Outcome {
         poses: Publisher::new(&ctx.node, &topics::POSE_NAV).map_err(exit::runtime)?,
         heartbeat: HeartbeatSender::new(&ctx.node, "nav200").map_err(exit::runtime)?,
         last_valid: None,
+        last_idle: None,
+        stalls: 0,
     };
     let mut driver = Driver::new(DriverConfig::new(args.port.clone()));
     tracing::info!(port = %args.port.display(), "NAV-200 driver starting");

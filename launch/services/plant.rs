@@ -61,6 +61,13 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
         ),
         ClockKind::Wall => None,
     };
+    let mut pacing = match common.clock {
+        ClockKind::Sim if !args.pace_planner.is_zero() => Some(
+            super::pace::PlannerPacing::new(&ctx.node, args.pace_planner)
+                .map_err(exit::runtime)?,
+        ),
+        _ => None,
+    };
     let step_s = STEP.as_secs_f64();
     let wall_per_step = STEP.div_f64(if sim.is_some() { args.time_scale } else { 1.0 });
     let mut timer = PeriodicTimer::new(wall_per_step.as_nanos() as u64, MonotonicClock::now_ns());
@@ -128,6 +135,9 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
             }
             _ => (0.0, 0.0),
         };
+        if let Some(p) = &mut pacing {
+            p.before_step(now.ns()).map_err(exit::runtime)?;
+        }
         plant.step(left_v, right_v, step_s);
         steps += 1;
         if let Some(source) = &mut sim {
@@ -143,6 +153,8 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
     tracing::info!(
         steps,
         missed_commands,
+        planner_waits = pacing.as_ref().map_or(0, |p| p.waits),
+        planner_timeouts = pacing.as_ref().map_or(0, |p| p.timeouts),
         wall_s = started.elapsed().as_secs_f64(),
         "plant stopped"
     );

@@ -204,10 +204,13 @@ impl Driver {
         let deadline = Instant::now() + self.config.reply_timeout;
         let mut buf = [0u8; 512];
         while Instant::now() < deadline {
+            // Every pass, not only when the line is quiet: a reply that
+            // trickles in over the whole timeout must not starve the
+            // heartbeat (a loaded machine got the driver killed as hung).
+            if !events.idle(&self.stats()) {
+                return Ok(None);
+            }
             if !wait_readable(port, Duration::from_millis(50))? {
-                if !events.idle(&self.stats()) {
-                    return Ok(None);
-                }
                 continue;
             }
             let n = match port.read(&mut buf) {

@@ -89,6 +89,9 @@ pub enum Command {
     Drive(DriveArgs),
     /// Record the domain's topics into an MCAP file (Foxglove opens it).
     Record(crate::record::RecordArgs),
+    /// Feed a recording's scans and poses through the tracker and planner
+    /// again and compare their outputs with the recorded ones.
+    Replay(crate::replay::ReplayArgs),
     /// Drive the thesis' 20 s speed and turn profile (Figs. 5.2-5.6) through
     /// the servo and the plant model, in process, and report the errors.
     Profile(ProfileArgs),

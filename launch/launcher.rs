@@ -449,6 +449,7 @@ fn shutdown(
             DriveCommand {
                 valid_until_ns: now.after(Duration::from_millis(200)).ns(),
                 mode: DriveMode::Stop.into(),
+                origin: agv_shared::msg::CommandOrigin::Stop.into(),
                 ..DriveCommand::default()
             },
             Stamp(now.ns()),

@@ -12,6 +12,7 @@ pub mod mission;
 pub mod profile;
 pub mod record;
 pub mod reference;
+pub mod replay;
 pub mod rt;
 pub mod sd_notify;
 pub mod services;

@@ -43,6 +43,7 @@ fn main() -> ExitCode {
         Command::Scenario { file } => tools::scenario::run(&file),
         Command::Sim(args) => tools::sim::run(&args),
         Command::Record(args) => agv::record::run(&cli.common, &args),
+        Command::Replay(args) => agv::replay::run(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

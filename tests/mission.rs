@@ -37,13 +37,24 @@ fn path_gap(a: &[[f64; 6]], b: &[[f64; 6]]) -> f64 {
     one_way(a, b).max(one_way(b, a))
 }
 
-/// `agv launch` on `scenario` (this test's own port and pty), then `agv
-/// sim` on it: both reach the goal without collision, and the launched
-/// vehicle is within `within_m` of the simulated one at every instant.
-fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64) {
-    let _alone = one_mission_at_a_time();
+/// A finished `agv launch` run.
+pub struct Launched {
+    /// The run's scratch directory (launch file, report, ...).
+    pub dir: std::path::PathBuf,
+    /// The world's report.
+    pub report: Report,
+}
+
+/// `agv launch` on `scenario` with this test's own port and pty, `extra`
+/// arguments added; asserts it exited 0 having reached the goal without a
+/// collision.
+pub fn launch_scenario(
+    d: &TestDomain,
+    scenario: &str,
+    time_scale: &str,
+    extra: &[&str],
+) -> Launched {
     let root = env!("CARGO_MANIFEST_DIR");
-    let d = TestDomain::new(&format!("mission-{scenario}"));
     let dir = std::env::temp_dir().join(format!("agv-mission-{}", d.name));
     std::fs::create_dir_all(&dir).unwrap();
     let port = free_port();
@@ -55,19 +66,18 @@ fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64) {
     std::fs::write(&launch_file, launch).unwrap();
     let path = format!("{root}/tests/scenarios/{scenario}.toml");
     let report = dir.join("launch.json");
-    let out = d.run_within(
-        &[
-            "launch",
-            launch_file.to_str().unwrap(),
-            "--scenario",
-            &path,
-            "--time-scale",
-            time_scale,
-            "--report",
-            report.to_str().unwrap(),
-        ],
-        Duration::from_secs(300),
-    );
+    let mut args = vec![
+        "launch",
+        launch_file.to_str().unwrap(),
+        "--scenario",
+        &path,
+        "--time-scale",
+        time_scale,
+        "--report",
+        report.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let out = d.run_within(&args, Duration::from_secs(300));
     assert!(out.status.success(), "{}\n{}", out.stdout, out.stderr);
     let launched: Report =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
@@ -83,7 +93,24 @@ fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64) {
         "{}",
         out.stdout
     );
+    Launched {
+        dir,
+        report: launched,
+    }
+}
 
+/// `agv launch` on `scenario`, then `agv sim` on it: both reach the goal
+/// without collision, the driven paths are within `within_m` of each other
+/// and the arrival times within 10%.
+fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64) {
+    let _alone = one_mission_at_a_time();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let d = TestDomain::new(&format!("mission-{scenario}"));
+    let Launched {
+        dir,
+        report: launched,
+    } = launch_scenario(&d, scenario, time_scale, &[]);
+    let path = format!("{root}/tests/scenarios/{scenario}.toml");
     let sim_report = dir.join("sim.json");
     let sim = d.run(&["sim", &path, "--report", sim_report.to_str().unwrap()]);
     assert!(sim.status.success(), "{}", sim.stderr);

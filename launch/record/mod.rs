@@ -125,6 +125,7 @@ struct TopicTap<T: Sample> {
     subscriber: Subscriber<T>,
     decimate: bool,
     last_ns: Option<u64>,
+    next_due_ns: Option<u64>,
     counts: TopicCounts,
 }
 
@@ -154,9 +155,17 @@ impl<T: Sample + Serialize> Tap for TopicTap<T> {
     fn take(&mut self, log_ns: u64, out: &Sender<Taken>) -> Result<(), TransportError> {
         let topic = self.subscriber.topic().name;
         if self.decimate {
-            if self.last_ns.is_some_and(|t| log_ns < t + DECIMATE_NS) {
+            let due = self.next_due_ns.unwrap_or(log_ns);
+            if log_ns < due {
                 return Ok(());
             }
+            // On a fixed grid, so the rate is 100 Hz whatever the polling
+            // granularity; a recorder that fell far behind restarts it.
+            self.next_due_ns = Some(if due + DECIMATE_NS > log_ns {
+                due + DECIMATE_NS
+            } else {
+                log_ns + DECIMATE_NS
+            });
             let newest = self.subscriber.poll_latest()?;
             if let Some(sample) = newest.filter(|s| Some(s.header().stamp_ns) != self.last_ns) {
                 self.last_ns = Some(sample.header().stamp_ns);
@@ -190,9 +199,10 @@ impl<'a> TopicVisitor for OpenTap<'a> {
     type Output = Result<Box<dyn Tap + 'a>, TransportError>;
     fn visit<T: Sample + Serialize>(self, topic: &'static Topic<T>) -> Self::Output {
         Ok(Box::new(TopicTap {
-            subscriber: Subscriber::polling(self.node, topic)?,
+            subscriber: Subscriber::recording(self.node, topic)?,
             decimate: DECIMATED.contains(&topic.name),
             last_ns: None,
+            next_due_ns: None,
             counts: TopicCounts::default(),
         }))
     }

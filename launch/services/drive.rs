@@ -47,6 +47,7 @@ pub fn run(common: &Common, args: &DriveArgs) -> Outcome {
             speed_mps: args.speed_mps as f32,
             heading_rad: args.heading_deg.to_radians() as f32,
             mode: mode.into(),
+            origin: agv_shared::msg::CommandOrigin::Operator.into(),
             ..DriveCommand::default()
         };
         commands.publish(command, now).map_err(exit::runtime)?;

@@ -71,7 +71,11 @@ impl Events for Publish<'_> {
         if let Some(gap) = self.last_idle.map(|t| now - t).filter(|g| *g > STALL) {
             self.stalls += 1;
             if self.stalls.is_power_of_two() {
-                tracing::warn!(gap_ms = gap.as_millis() as u64, stalls = self.stalls, "driver loop stalled");
+                tracing::warn!(
+                    gap_ms = gap.as_millis() as u64,
+                    stalls = self.stalls,
+                    "driver loop stalled"
+                );
             }
         }
         self.last_idle = Some(now);

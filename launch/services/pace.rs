@@ -94,7 +94,10 @@ impl PlannerPacing {
         self.timeouts += 1;
         self.absent = true;
         self.pending_scan_ns = None;
-        tracing::debug!(scan_ns, "planner did not answer within its budget: not waiting for it");
+        tracing::debug!(
+            scan_ns,
+            "planner did not answer within its budget: not waiting for it"
+        );
         Ok(())
     }
 }

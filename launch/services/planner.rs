@@ -8,8 +8,8 @@
 //! `--goal X,Y`, else the scenario's (`--scenario`).
 use crate::cli::{Common, PlannerArgs};
 use crate::context::Context;
-use crate::exit::{self, Outcome};
-use agv_planner::planner::Hold;
+use crate::exit::{self, Failure, Outcome};
+use agv_planner::planner::{Hold, PlannerConfig};
 use agv_planner::{Inputs, Planner};
 use agv_shared::clock::{Clock, Stamp};
 use agv_shared::heartbeat::HeartbeatSender;
@@ -20,8 +20,9 @@ use agv_shared::transport::{Input, Publisher, Subscriber, Wake, wait_loop};
 use core::ops::ControlFlow;
 use core::time::Duration;
 
-/// Runs until SIGINT/SIGTERM.
-pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
+/// The planner's configuration and the goal it falls back on, from its
+/// arguments (shared with `agv replay`, which must configure it the same).
+pub fn configure(args: &PlannerArgs) -> Result<(PlannerConfig, Option<Goal>), Failure> {
     let params = match &args.params {
         Some(path) => Params::load(path).map_err(exit::config)?,
         None => Params::default(),
@@ -43,6 +44,12 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
             tolerance_m: config.goal_tolerance_m as f32,
             ..Goal::default()
         });
+    Ok((config, fallback_goal))
+}
+
+/// Runs until SIGINT/SIGTERM.
+pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
+    let (config, fallback_goal) = configure(args)?;
     let ctx = Context::open(common, "planner")?;
     let tracks = Subscriber::new(&ctx.node, &topics::TRACKS).map_err(exit::runtime)?;
     let scans = Subscriber::polling(&ctx.node, &topics::SCAN_FRONT).map_err(exit::runtime)?;
@@ -152,6 +159,7 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
     let now = ctx.clock.now();
     let stop = agv_shared::msg::DriveCommand {
         valid_until_ns: now.after(valid_for).ns(),
+        origin: agv_shared::msg::CommandOrigin::Stop.into(),
         ..Default::default()
     };
     let _ = commands.publish(stop, Stamp(now.ns()));

@@ -63,8 +63,7 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
     };
     let mut pacing = match common.clock {
         ClockKind::Sim if !args.pace_planner.is_zero() => Some(
-            super::pace::PlannerPacing::new(&ctx.node, args.pace_planner)
-                .map_err(exit::runtime)?,
+            super::pace::PlannerPacing::new(&ctx.node, args.pace_planner).map_err(exit::runtime)?,
         ),
         _ => None,
     };

@@ -102,7 +102,7 @@ fn pubsub_builder<T: Sample>(
         .max_subscribers(q.max_subscribers)
         .max_nodes(MAX_NODES)
         .history_size(q.history)
-        .subscriber_max_buffer_size(q.subscriber_buffer)
+        .subscriber_max_buffer_size(q.subscriber_buffer.max(RECORDER_BUFFER))
         // A subscriber holds one sample at a time while draining.
         .subscriber_max_borrowed_samples(2)
         // Never block the publisher: the newest data matters most.
@@ -113,6 +113,12 @@ fn pubsub_builder<T: Sample>(
         builder.open().map_err(|e| err(&e))
     }
 }
+
+/// Queue depth of a recorder's subscription ([`Subscriber::recording`]):
+/// 32 samples ride out a recorder held up for 30 ms with a 1 kHz topic at a
+/// time-scale of 1, or a 25 Hz one at 40x. It costs each publisher shared
+/// memory for 32 samples per possible subscriber.
+pub const RECORDER_BUFFER: usize = 32;
 
 /// Who is attached to a topic right now.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -293,16 +299,34 @@ impl<T: Sample> Subscriber<T> {
         Self::open(node, topic, false)
     }
 
+    /// A polling subscriber with a [`RECORDER_BUFFER`]-deep queue, for a
+    /// recorder that must miss nothing while it writes.
+    pub fn recording(
+        node: &Node<ipc::Service>,
+        topic: &'static Topic<T>,
+    ) -> Result<Self, TransportError> {
+        Self::open_with(node, topic, false, RECORDER_BUFFER)
+    }
+
     fn open(
         node: &Node<ipc::Service>,
         topic: &'static Topic<T>,
         listen: bool,
     ) -> Result<Self, TransportError> {
+        Self::open_with(node, topic, listen, topic.qos.subscriber_buffer)
+    }
+
+    fn open_with(
+        node: &Node<ipc::Service>,
+        topic: &'static Topic<T>,
+        listen: bool,
+        buffer: usize,
+    ) -> Result<Self, TransportError> {
         let err = open_err(topic.name);
         let service = open_pubsub(node, topic)?;
         let subscriber = service
             .subscriber_builder()
-            .buffer_size(topic.qos.subscriber_buffer)
+            .buffer_size(buffer)
             .create()
             .map_err(|e| err(&e))?;
         let listener = if listen {

@@ -12,8 +12,8 @@ use crate::tangent_bug::{Behaviour, BugConfig, TangentBug};
 use crate::velocity::{Action, Policy, PolicyConfig, Vehicle};
 use crate::{Pose, dist, wrap};
 use agv_shared::msg::{
-    DriveCommand, DriveMode, FusedPose, Goal, Header, MissionState, PoseStatus, ScanFrame,
-    TrackList, inputs,
+    CommandOrigin, DriveCommand, DriveMode, FusedPose, Goal, Header, MissionState, PoseStatus,
+    ScanFrame, TrackList, inputs,
 };
 
 /// The planner's settings.
@@ -198,6 +198,7 @@ impl Decision {
             mode: self.mode.into(),
             mission: self.mission.into(),
             inputs: used,
+            origin: CommandOrigin::Planner.into(),
             ..DriveCommand::default()
         }
     }

@@ -35,6 +35,20 @@ wire_enum! {
     }
 }
 
+wire_enum! {
+    /// Who sent a command. Zero is `Unknown`.
+    CommandOrigin {
+        /// Not said.
+        Unknown = 0 => "unknown",
+        /// A planner decision (`agv replay` recomputes these).
+        Planner = 1 => "planner",
+        /// An explicit stop: the launcher's shutdown, or a planner leaving.
+        Stop = 2 => "stop",
+        /// An operator jogging the vehicle (`agv drive`).
+        Operator = 3 => "operator",
+    }
+}
+
 /// Which inputs a decision had: bits of [`DriveCommand::inputs`].
 pub mod inputs {
     /// A scan ([`super::DriveCommand::source_stamp_ns`]).
@@ -78,8 +92,10 @@ pub struct DriveCommand {
     pub mission: u8,
     /// Which of the stamps above name an input: [`inputs`] bits.
     pub inputs: u8,
+    /// [`CommandOrigin`] as `u8`.
+    pub origin: u8,
     /// Explicit padding.
-    pub _reserved: [u8; 5],
+    pub _reserved: [u8; 4],
 }
 sample!(DriveCommand, "agv::DriveCommand.v2", size = 72, align = 8);
 
@@ -87,6 +103,11 @@ impl DriveCommand {
     /// The mode; an unknown byte reads as an emergency stop.
     pub fn mode(&self) -> DriveMode {
         DriveMode::try_from(self.mode).unwrap_or(DriveMode::Emergency)
+    }
+
+    /// Who sent it; an unknown byte reads as `Unknown`.
+    pub fn origin(&self) -> CommandOrigin {
+        CommandOrigin::try_from(self.origin).unwrap_or(CommandOrigin::Unknown)
     }
 
     /// The mission state; an unknown byte reads as `Idle`.

@@ -23,7 +23,7 @@ mod tracks;
 mod wheel_state;
 
 pub use clock_tick::ClockTick;
-pub use drive_command::{DriveCommand, DriveMode, MissionState, inputs};
+pub use drive_command::{CommandOrigin, DriveCommand, DriveMode, MissionState, inputs};
 pub use fused_pose::{FusedPose, PoseStatus};
 pub use goal::Goal;
 pub use header::Header;

@@ -1,0 +1,200 @@
+//! `agv launch --record`: the recording reads back with the `mcap` crate,
+//! every topic on it at its rate with valid schemas, and `agv replay`
+//! reproduces every recorded track list and drive command exactly, and
+//! reports differences when the planner is configured otherwise.
+use crate::mission::{Launched, launch_scenario};
+use crate::util::harness::{TestDomain, one_mission_at_a_time};
+use agv::record::file::{RECORDER_METADATA, Recording};
+use agv_shared::msg::{DriveCommand, FusedPose, ScanFrame, TrackList, WheelState};
+
+/// Samples per second of simulated time on `topic`, from its publish
+/// stamps, and how many there were.
+fn rate(recording: &Recording, topic: &str) -> (f64, usize) {
+    let mut stamps = Vec::new();
+    recording
+        .for_each(|m| {
+            if m.topic == topic {
+                stamps.push(m.publish_ns);
+            }
+        })
+        .unwrap();
+    let (first, last) = (stamps.first().copied(), stamps.last().copied());
+    let span_s = last.zip(first).map_or(0.0, |(l, f)| (l - f) as f64 * 1e-9);
+    let n = stamps.len();
+    (
+        if span_s > 0.0 {
+            (n - 1) as f64 / span_s
+        } else {
+            0.0
+        },
+        n,
+    )
+}
+
+#[test]
+fn a_recorded_mission_reads_back_with_every_topic_and_replays_exactly() {
+    let _alone = one_mission_at_a_time();
+    let d = TestDomain::new("recording");
+    let file = std::env::temp_dir().join(format!("agv-recording-{}.mcap", d.name));
+    let Launched { dir, report } = launch_scenario(
+        &d,
+        "launch-short",
+        "5",
+        &["--record", file.to_str().unwrap()],
+    );
+    let recording = Recording::open(&file).unwrap();
+
+    // Every topic at its rate in simulated time, over the whole mission.
+    for (topic, hz) in [
+        ("scan/front", 25.0),
+        ("pose/fused", 100.0),
+        ("pose/nav", 8.0),
+        ("pose/true", 100.0),
+        ("tracks", 25.0),
+        ("wheels/state", 100.0),
+        ("/scan", 25.0),
+        ("/tracks", 25.0),
+        ("/pose/fused", 100.0),
+    ] {
+        let (measured, n) = rate(&recording, topic);
+        eprintln!("{topic}: {n} messages, {measured:.1} Hz");
+        assert!(
+            (measured - hz).abs() < 0.1 * hz,
+            "{topic}: {measured:.1} Hz, expected {hz}"
+        );
+        assert!(
+            n as f64 > 0.9 * hz * report.sim_time_s,
+            "{topic}: {n} messages in a {:.0} s mission",
+            report.sim_time_s
+        );
+    }
+    // The planner answers the track lists (the newest, when two arrived
+    // before it woke).
+    let (_, commands) = rate(&recording, "drive/command");
+    let (_, lists) = rate(&recording, "tracks");
+    assert!(
+        commands as f64 >= 0.95 * lists as f64,
+        "{commands} commands for {lists} track lists"
+    );
+
+    // Exact channels decode as the samples they name; views carry the
+    // schemas Foxglove knows.
+    let channels = recording.channels().unwrap();
+    for c in &channels {
+        if c.topic.starts_with('/') {
+            assert_eq!(c.encoding, "json", "{}", c.topic);
+            let schema: serde_json::Value = serde_json::from_slice(&c.schema_text).unwrap();
+            assert_eq!(schema["type"], "object", "{}", c.topic);
+            assert_eq!(schema["title"], c.schema.as_str(), "{}", c.topic);
+        } else {
+            assert_eq!(c.encoding, "postcard", "{}", c.topic);
+        }
+    }
+    let schema_of = |topic: &str| {
+        channels
+            .iter()
+            .find(|c| c.topic == topic)
+            .map(|c| c.schema.clone())
+    };
+    assert_eq!(schema_of("/scan").as_deref(), Some("foxglove.LaserScan"));
+    assert_eq!(schema_of("/tf").as_deref(), Some("foxglove.FrameTransform"));
+    assert_eq!(
+        schema_of("/pose/fused").as_deref(),
+        Some("foxglove.PoseInFrame")
+    );
+    assert_eq!(
+        schema_of("/tracks").as_deref(),
+        Some("foxglove.SceneUpdate")
+    );
+    assert_eq!(
+        schema_of("/drive/command").as_deref(),
+        Some("agv::DriveCommand.v2")
+    );
+    assert_eq!(
+        schema_of("/wheels/state").as_deref(),
+        Some("agv::WheelState.v1")
+    );
+    assert_eq!(
+        recording.samples::<ScanFrame>("scan/front").unwrap()[0]
+            .1
+            .count,
+        1081
+    );
+    assert!(
+        !recording
+            .samples::<FusedPose>("pose/fused")
+            .unwrap()
+            .is_empty()
+    );
+    assert!(!recording.samples::<TrackList>("tracks").unwrap().is_empty());
+    assert!(
+        !recording
+            .samples::<DriveCommand>("drive/command")
+            .unwrap()
+            .is_empty()
+    );
+    assert!(
+        !recording
+            .samples::<WheelState>("wheels/state")
+            .unwrap()
+            .is_empty()
+    );
+    let mut scan_view = None;
+    recording
+        .for_each(|m| {
+            if m.topic == "/scan" && scan_view.is_none() {
+                scan_view = Some(serde_json::from_slice::<serde_json::Value>(m.data).unwrap());
+            }
+        })
+        .unwrap();
+    let scan_view = scan_view.unwrap();
+    assert_eq!(scan_view["ranges"].as_array().unwrap().len(), 1081);
+    assert_eq!(scan_view["frame_id"], "laser");
+
+    // Nothing the replay needs went missing.
+    let counts = recording.metadata(RECORDER_METADATA).unwrap();
+    for topic in ["scan/front", "pose/fused", "tracks", "drive/command"] {
+        assert_eq!(counts[&format!("{topic}.lost")], "0", "{topic}: {counts:?}");
+        assert_eq!(
+            counts[&format!("{topic}.dropped")],
+            "0",
+            "{topic}: {counts:?}"
+        );
+    }
+
+    // Replay: exact with the recorded configuration ...
+    let replay = d.run(&["replay", file.to_str().unwrap()]);
+    assert!(
+        replay.status.success(),
+        "{}\n{}",
+        replay.stdout,
+        replay.stderr
+    );
+    let as_recorded = |line: &str| {
+        // "planner: N of N drive commands as recorded"
+        let words: Vec<&str> = line.split_whitespace().collect();
+        (words[1].to_owned(), words[3].to_owned())
+    };
+    for prefix in ["tracker:", "planner:"] {
+        let line = replay
+            .stdout
+            .lines()
+            .find(|l| l.starts_with(prefix))
+            .unwrap_or_else(|| panic!("{}", replay.stdout));
+        let (same, all) = as_recorded(line);
+        assert_eq!(same, all, "{line}");
+        assert!(all.parse::<usize>().unwrap() > 1000, "{line}");
+    }
+    // ... and differences, exit 2, for a planner sent elsewhere.
+    let changed = d.run(&["replay", file.to_str().unwrap(), "--goal", "6,2.5"]);
+    assert_eq!(changed.status.code(), Some(2), "{}", changed.stdout);
+    assert!(
+        changed.stdout.contains("differs: drive command at"),
+        "{}",
+        changed.stdout
+    );
+
+    std::fs::remove_file(&file).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(d.leftovers().is_empty(), "{:?}", d.leftovers());
+}

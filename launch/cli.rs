@@ -89,6 +89,9 @@ pub enum Command {
     Drive(DriveArgs),
     /// Record the domain's topics into an MCAP file (Foxglove opens it).
     Record(crate::record::RecordArgs),
+    /// Draw a run's trajectory, two runs overlaid, or a controller profile
+    /// (SVG).
+    Plot(crate::plot::PlotArgs),
     /// Feed a recording's scans and poses through the tracker and planner
     /// again and compare their outputs with the recorded ones.
     Replay(crate::replay::ReplayArgs),

@@ -9,6 +9,7 @@ pub mod exit;
 pub mod launcher;
 pub mod launchfile;
 pub mod mission;
+pub mod plot;
 pub mod profile;
 pub mod record;
 pub mod reference;

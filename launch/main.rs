@@ -44,6 +44,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => tools::sim::run(&args),
         Command::Record(args) => agv::record::run(&cli.common, &args),
         Command::Replay(args) => agv::replay::run(&args),
+        Command::Plot(args) => agv::plot::run(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -14,6 +14,8 @@ mod launcher;
 mod lms151;
 /// The NAV-200 driver against its emulator over a pseudo-terminal.
 mod nav200;
+/// `agv plot` on real run reports and profiles.
+mod plot;
 /// The reference simulation (`agv sim`) on the thesis scenarios and ours.
 mod sim;
 /// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.

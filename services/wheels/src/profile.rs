@@ -13,7 +13,7 @@ use crate::model::MotorModel;
 use crate::plant::Plant;
 use crate::servo::{ServoWeights, WheelServo, design};
 use agv_shared::params::Params;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Profile length, s.
 pub const DURATION_S: f64 = 20.0;
@@ -26,7 +26,7 @@ pub const HEADING_GAIN: f64 = 5.0;
 const RECORD_EVERY: usize = 10;
 
 /// One recorded instant.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct ProfileSample {
     /// Time, s.
     pub t: f64,
@@ -49,7 +49,7 @@ pub struct ProfileSample {
 }
 
 /// Servo gains, for the report.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct GainsReport {
     /// Feedback on speed and acceleration.
     pub kx: [f64; 2],
@@ -62,7 +62,7 @@ pub struct GainsReport {
 }
 
 /// What `agv profile` reports.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ProfileReport {
     /// Largest |reference speed - plant speed|, m/s.
     pub max_speed_error_mps: f64,

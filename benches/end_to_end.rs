@@ -69,7 +69,10 @@ fn pipeline(scenario: &str, time_scale: &str) -> Vec<u64> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_agv"))
         .args(["--domain", &domain, "launch"])
         .arg(&launch_file)
-        .args(["--scenario", &format!("{root}/tests/scenarios/{scenario}.toml")])
+        .args([
+            "--scenario",
+            &format!("{root}/tests/scenarios/{scenario}.toml"),
+        ])
         .args(["--time-scale", time_scale, "--report"])
         .arg(dir.join("report.json"))
         .stdout(Stdio::null())
@@ -86,7 +89,10 @@ fn pipeline(scenario: &str, time_scale: &str) -> Vec<u64> {
     let mut answered: HashSet<u64> = HashSet::new();
     let mut latencies = Vec::new();
     let _ = wait_loop(
-        &[(&scans as &dyn Input, None), (&commands as &dyn Input, None)],
+        &[
+            (&scans as &dyn Input, None),
+            (&commands as &dyn Input, None),
+        ],
         Some(Duration::from_millis(100)),
         |_| {
             let now = MonotonicClock::now_ns();
@@ -146,11 +152,18 @@ fn main() {
     }
     let n = all.len();
     let [p50, p99, max] = summary(&mut all);
-    println!("end to end, {n} scans ({}), time-scale 4:", scenarios.join(", "));
+    println!(
+        "end to end, {n} scans ({}), time-scale 4:",
+        scenarios.join(", ")
+    );
     println!("| path | p50 (us) | p99 (us) | max (us) |");
     println!("|---|---|---|---|");
-    println!("| scan (LMS driver) -> tracker -> planner -> drive command | {p50:.0} | {p99:.0} | {max:.0} |");
-    println!("| floor: one event-driven hop, scan sample, 2 processes | {h50:.0} | {h99:.0} | {hmax:.0} |");
+    println!(
+        "| scan (LMS driver) -> tracker -> planner -> drive command | {p50:.0} | {p99:.0} | {max:.0} |"
+    );
+    println!(
+        "| floor: one event-driven hop, scan sample, 2 processes | {h50:.0} | {h99:.0} | {hmax:.0} |"
+    );
     println!(
         "| floor x 2 hops | {:.0} | {:.0} | - |",
         2.0 * h50,

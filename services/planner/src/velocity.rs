@@ -16,7 +16,10 @@
 //! 3. slower on the nominal heading, down to stopping (wait), where waiting
 //!    is only safe if the obstacle would not walk into the stopped vehicle;
 //! 4. the nominal speed on a heading offset (steer around), the smallest
-//!    offset first, the side chosen last time first.
+//!    offset first, on the side chosen last time (left the first time)
+//!    unless the other side is safe with an offset `side_margin_rad`
+//!    smaller: with a person walking straight at the vehicle both sides are
+//!    nearly alike, and noise in the track must not decide the side.
 //!
 //! Nothing safe: stop (the most time before contact among the rest).
 use crate::Pose;
@@ -40,6 +43,9 @@ pub struct PolicyConfig {
     pub speed_step_mps: f64,
     /// Heading offsets tried for steering around, rad, smallest first.
     pub offsets_rad: [f64; 6],
+    /// How much smaller the other side's offset must be to leave the
+    /// preferred side, rad.
+    pub side_margin_rad: f64,
     /// Acceleration limit, m/s^2.
     pub accel_mps2: f64,
     /// Braking deceleration, m/s^2.
@@ -61,6 +67,7 @@ impl Default for PolicyConfig {
             pass_ahead_s: 2.0,
             speed_step_mps: 0.05,
             offsets_rad: [10.0, 20.0, 30.0, 45.0, 60.0, 80.0].map(f64::to_radians),
+            side_margin_rad: 15f64.to_radians(),
             accel_mps2: 0.125,
             decel_mps2: 0.125,
             turn_rate_radps: 0.6,
@@ -184,25 +191,29 @@ impl Policy {
         {
             return choice(nominal_heading, 0.0, Action::Wait);
         }
-        // 4. Steer around, the side chosen before first.
-        let sides = if self.side < 0.0 {
-            [-1.0, 1.0]
-        } else {
-            [1.0, -1.0]
-        };
-        for offset in cfg.offsets_rad {
-            for side in sides {
+        // 4. Steer around: the smallest safe offset on each side, the
+        // preferred side unless the other is clearly better.
+        let preferred = if self.side < 0.0 { -1.0 } else { 1.0 };
+        let smallest_safe = |side: f64| {
+            cfg.offsets_rad.iter().find_map(|offset| {
                 let heading = wrap(nominal_heading + side * offset);
                 let speed = nominal_speed.max(0.1).min(self.stoppable(free, heading));
-                if speed > 0.0
+                (speed > 0.0
                     && self
                         .first_contact(vehicle, heading, speed, movers, 0.0)
-                        .is_none()
-                {
-                    self.side = side;
-                    return choice(heading, speed, Action::SteerAround);
-                }
-            }
+                        .is_none())
+                .then_some((*offset, heading, speed))
+            })
+        };
+        let side = match (smallest_safe(preferred), smallest_safe(-preferred)) {
+            (Some(p), Some(o)) if o.0 + cfg.side_margin_rad < p.0 => Some((-preferred, o)),
+            (Some(p), _) => Some((preferred, p)),
+            (None, Some(o)) => Some((-preferred, o)),
+            (None, None) => None,
+        };
+        if let Some((side, (_, heading, speed))) = side {
+            self.side = side;
+            return choice(heading, speed, Action::SteerAround);
         }
         choice(nominal_heading, 0.0, Action::NoSafeOption)
     }

@@ -102,14 +102,23 @@ pub fn launch_scenario(
 /// `agv launch` on `scenario`, then `agv sim` on it: both reach the goal
 /// without collision, the driven paths are within `within_m` of each other
 /// and the arrival times within 10%.
-fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64) {
+/// With `recorded`, the run is also recorded and the recording checked
+/// ([`crate::recording::check`]).
+fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64, recorded: bool) {
     let _alone = one_mission_at_a_time();
     let root = env!("CARGO_MANIFEST_DIR");
     let d = TestDomain::new(&format!("mission-{scenario}"));
+    let recording = std::env::temp_dir().join(format!("agv-recording-{}.mcap", d.name));
+    let record = ["--record", recording.to_str().unwrap()];
     let Launched {
         dir,
         report: launched,
-    } = launch_scenario(&d, scenario, time_scale, &[]);
+    } = launch_scenario(
+        &d,
+        scenario,
+        time_scale,
+        if recorded { &record } else { &[] },
+    );
     let path = format!("{root}/tests/scenarios/{scenario}.toml");
     let sim_report = dir.join("sim.json");
     let sim = d.run(&["sim", &path, "--report", sim_report.to_str().unwrap()]);
@@ -139,6 +148,10 @@ fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64) {
         // for a person) is the most one system may spend beyond the other.
         assert!((l - r).abs() < 0.1 * r, "arrival {l:.1} s against {r:.1} s");
     }
+    if recorded {
+        crate::recording::check(&d, &recording, &launched);
+        std::fs::remove_file(&recording).unwrap();
+    }
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(d.leftovers().is_empty(), "{:?}", d.leftovers());
 }
@@ -153,7 +166,7 @@ fn moving_from(r: &Report) -> f64 {
 
 #[test]
 fn launch_drives_the_short_mission_like_sim() {
-    launch_drives_like_sim("launch-short", "5", 0.5);
+    launch_drives_like_sim("launch-short", "5", 0.5, false);
 }
 
 /// The thesis' simulation-versus-experiment check (Figs. 5.17, 5.19, 5.21)
@@ -161,15 +174,17 @@ fn launch_drives_the_short_mission_like_sim() {
 /// in about 55 s).
 #[test]
 fn launch_drives_thesis_static_like_sim() {
-    launch_drives_like_sim("thesis-static", "4", 0.5);
+    launch_drives_like_sim("thesis-static", "4", 0.5, false);
 }
 
+/// Recorded too: the recording of a thesis scenario is read back and
+/// replayed.
 #[test]
 fn launch_drives_thesis_transversal_like_sim() {
-    launch_drives_like_sim("thesis-transversal", "4", 0.5);
+    launch_drives_like_sim("thesis-transversal", "4", 0.5, true);
 }
 
 #[test]
 fn launch_drives_thesis_longitudinal_like_sim() {
-    launch_drives_like_sim("thesis-longitudinal", "4", 0.5);
+    launch_drives_like_sim("thesis-longitudinal", "4", 0.5, false);
 }

@@ -13,5 +13,5 @@ mod util;
 mod faults;
 /// `agv launch` drives a scenario to its goal like `agv sim` does.
 mod mission;
-/// `agv launch --record`, read back and replayed.
+/// A recording of a launched mission, read back and replayed.
 mod recording;

@@ -1,11 +1,13 @@
-//! `agv launch --record`: the recording reads back with the `mcap` crate,
-//! every topic on it at its rate with valid schemas, and `agv replay`
-//! reproduces every recorded track list and drive command exactly, and
-//! reports differences when the planner is configured otherwise.
-use crate::mission::{Launched, launch_scenario};
-use crate::util::harness::{TestDomain, one_mission_at_a_time};
+//! A recording made by `agv launch --record` (of the thesis' transversal
+//! scenario, in `mission.rs`) reads back with the `mcap` crate, every topic
+//! on it at its rate with valid schemas, and `agv replay` reproduces every
+//! recorded track list and drive command exactly, and reports differences
+//! when the planner is configured otherwise.
+use crate::util::harness::TestDomain;
 use agv::record::file::{RECORDER_METADATA, Recording};
 use agv_shared::msg::{DriveCommand, FusedPose, ScanFrame, TrackList, WheelState};
+use agv_sim::judge::Report;
+use std::path::Path;
 
 /// Samples per second of simulated time on `topic`, from its publish
 /// stamps, and how many there were.
@@ -31,18 +33,9 @@ fn rate(recording: &Recording, topic: &str) -> (f64, usize) {
     )
 }
 
-#[test]
-fn a_recorded_mission_reads_back_with_every_topic_and_replays_exactly() {
-    let _alone = one_mission_at_a_time();
-    let d = TestDomain::new("recording");
-    let file = std::env::temp_dir().join(format!("agv-recording-{}.mcap", d.name));
-    let Launched { dir, report } = launch_scenario(
-        &d,
-        "launch-short",
-        "5",
-        &["--record", file.to_str().unwrap()],
-    );
-    let recording = Recording::open(&file).unwrap();
+/// Checks the recording `file` of the run `report` (in `d`'s domain).
+pub fn check(d: &TestDomain, file: &Path, report: &Report) {
+    let recording = Recording::open(file).unwrap();
 
     // Every topic at its rate in simulated time, over the whole mission.
     for (topic, hz) in [
@@ -186,15 +179,11 @@ fn a_recorded_mission_reads_back_with_every_topic_and_replays_exactly() {
         assert!(all.parse::<usize>().unwrap() > 1000, "{line}");
     }
     // ... and differences, exit 2, for a planner sent elsewhere.
-    let changed = d.run(&["replay", file.to_str().unwrap(), "--goal", "6,2.5"]);
+    let changed = d.run(&["replay", file.to_str().unwrap(), "--goal", "24,3"]);
     assert_eq!(changed.status.code(), Some(2), "{}", changed.stdout);
     assert!(
         changed.stdout.contains("differs: drive command at"),
         "{}",
         changed.stdout
     );
-
-    std::fs::remove_file(&file).unwrap();
-    std::fs::remove_dir_all(&dir).unwrap();
-    assert!(d.leftovers().is_empty(), "{:?}", d.leftovers());
 }

@@ -89,6 +89,9 @@ pub enum Command {
     Drive(DriveArgs),
     /// Record the domain's topics into an MCAP file (Foxglove opens it).
     Record(crate::record::RecordArgs),
+    /// Serve the domain's topics live to Foxglove (WebSocket protocol).
+    #[cfg(feature = "live")]
+    View(crate::record::live::ViewArgs),
     /// Draw a run's trajectory, two runs overlaid, or a controller profile
     /// (SVG).
     Plot(crate::plot::PlotArgs),

@@ -45,6 +45,8 @@ fn main() -> ExitCode {
         Command::Record(args) => agv::record::run(&cli.common, &args),
         Command::Replay(args) => agv::replay::run(&args),
         Command::Plot(args) => agv::plot::run(&args),
+        #[cfg(feature = "live")]
+        Command::View(args) => agv::record::live::run(&cli.common, &args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

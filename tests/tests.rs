@@ -10,6 +10,9 @@ mod util;
 mod ipc;
 /// The launcher: restarts, hang detection, escalation.
 mod launcher;
+/// `agv view`: Foxglove's WebSocket protocol, live.
+#[cfg(feature = "live")]
+mod live;
 /// The LMS-151 driver against its emulator over real TCP.
 mod lms151;
 /// The NAV-200 driver against its emulator over a pseudo-terminal.

@@ -12,6 +12,8 @@
 //! the draining.
 pub mod file;
 pub mod foxglove;
+#[cfg(feature = "live")]
+pub mod live;
 
 use crate::cli::{Common, parse_duration};
 use crate::context::Context;
@@ -208,17 +210,22 @@ impl<'a> TopicVisitor for OpenTap<'a> {
     }
 }
 
-/// Records until SIGINT/SIGTERM or `--duration`.
-pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
-    let names: Vec<String> = if args.topics.is_empty() {
+/// Open subscriptions, one per topic.
+type Taps<'a> = Vec<Box<dyn Tap + 'a>>;
+
+/// The topics `names` names (the defaults when empty), opened for taking.
+fn open_taps<'a>(
+    node: &'a Node<ipc::Service>,
+    names: &[String],
+) -> Result<(Vec<String>, Taps<'a>), crate::exit::Failure> {
+    let names: Vec<String> = if names.is_empty() {
         DEFAULT_TOPICS.iter().map(|s| (*s).to_owned()).collect()
     } else {
-        args.topics.clone()
+        names.to_vec()
     };
-    let ctx = Context::open(common, "recorder")?;
     let mut taps = Vec::new();
     for name in &names {
-        let tap = topics::visit(name, OpenTap { node: &ctx.node })
+        let tap = topics::visit(name, OpenTap { node })
             .ok_or_else(|| {
                 anyhow::anyhow!(
                     "no topic {name:?}; the topics are: {}",
@@ -229,6 +236,43 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
             .map_err(exit::runtime)?;
         taps.push(tap);
     }
+    Ok((names, taps))
+}
+
+/// Drains `taps` into `out` every millisecond, beating as `name`, until
+/// SIGINT/SIGTERM or `until`; then what is still queued. Returns each topic's counters.
+fn pump(
+    ctx: &Context,
+    name: &str,
+    taps: &mut [Box<dyn Tap + '_>],
+    out: &Sender<Taken>,
+    until: Option<Instant>,
+) -> Result<Vec<(&'static str, TopicCounts)>, crate::exit::Failure> {
+    let mut heartbeat = HeartbeatSender::new(&ctx.node, name).map_err(exit::runtime)?;
+    let mut errors = 0u64;
+    let mut cycles = 0u64;
+    while ctx.keep_running(Duration::from_millis(1)) && until.is_none_or(|t| Instant::now() < t) {
+        let now = ctx.clock.now();
+        for tap in taps.iter_mut() {
+            if tap.take(now.ns(), out).is_err() {
+                errors += 1;
+            }
+        }
+        cycles += 1;
+        let _ = heartbeat.beat(now, ServiceState::Running, cycles, errors);
+    }
+    // What is still queued arrived before the stop: take it too.
+    let now = ctx.clock.now().ns();
+    for tap in taps.iter_mut() {
+        let _ = tap.take(now, out);
+    }
+    Ok(taps.iter().map(|t| (t.topic(), t.counts())).collect())
+}
+
+/// Records until SIGINT/SIGTERM or `--duration`.
+pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
+    let ctx = Context::open(common, "recorder")?;
+    let (names, mut taps) = open_taps(&ctx.node, &args.topics)?;
     let out = std::fs::File::create(&args.output)
         .with_context(|| format!("creating {}", args.output.display()))
         .map_err(exit::runtime)?;
@@ -253,28 +297,9 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
         .spawn(move || file::write(out, &rx, notes, &counts_rx))
         .context("starting the writer thread")
         .map_err(exit::runtime)?;
-    let mut heartbeat = HeartbeatSender::new(&ctx.node, "recorder").map_err(exit::runtime)?;
-    let until = args.duration.map(|d| Instant::now() + d);
     tracing::info!(file = %args.output.display(), topics = ?names, "recording");
-    let mut errors = 0u64;
-    let mut cycles = 0u64;
-    while ctx.keep_running(Duration::from_millis(1)) && until.is_none_or(|t| Instant::now() < t) {
-        let now = ctx.clock.now();
-        for tap in &mut taps {
-            if tap.take(now.ns(), &tx).is_err() {
-                errors += 1;
-            }
-        }
-        cycles += 1;
-        let _ = heartbeat.beat(now, ServiceState::Running, cycles, errors);
-    }
-    // What is still queued arrived before the stop: take it too.
-    let now = ctx.clock.now().ns();
-    for tap in &mut taps {
-        let _ = tap.take(now, &tx);
-    }
-    let counts: Vec<(&'static str, TopicCounts)> =
-        taps.iter().map(|t| (t.topic(), t.counts())).collect();
+    let until = args.duration.map(|d| Instant::now() + d);
+    let counts = pump(&ctx, "recorder", &mut taps, &tx, until)?;
     let _ = counts_tx.send(counts.clone());
     drop(tx);
     let written = writer

@@ -727,6 +727,40 @@ mod tests {
     }
 
     #[test]
+    fn two_publishers_interleaving_are_no_loss() {
+        let domain = TestDomain::new("twopub");
+        let node = domain.0.node("sut").expect("node");
+        let mut planner = Publisher::new(&node, &POSE_NAV).expect("publisher");
+        let mut launcher = Publisher::new(&node, &POSE_NAV).expect("second publisher");
+        let sut = Subscriber::recording(&node, &POSE_NAV).expect("subscriber");
+        for i in 0..10 {
+            planner
+                .publish(NavPose::default(), Stamp(i))
+                .expect("publish");
+            if i % 3 == 0 {
+                launcher
+                    .publish(NavPose::default(), Stamp(i))
+                    .expect("publish");
+            }
+        }
+        assert_eq!(sut.drain(|_| {}).expect("drain"), 14);
+        assert_eq!(sut.stats().lost, 0, "{:?}", sut.stats());
+        assert_eq!(sut.stats().publisher_restarts, 1, "one more publisher");
+        // A real gap in one publisher's sequence still counts.
+        planner
+            .publish(NavPose::default(), Stamp(20))
+            .expect("publish");
+        sut.drain(|_| {}).expect("drain");
+        for i in 0..(RECORDER_BUFFER as u64 + 3) {
+            planner
+                .publish(NavPose::default(), Stamp(30 + i))
+                .expect("publish");
+        }
+        sut.drain(|_| {}).expect("drain");
+        assert_eq!(sut.stats().lost, 3, "{:?}", sut.stats());
+    }
+
+    #[test]
     fn a_polling_subscriber_gets_samples_without_a_listener() {
         let domain = TestDomain::new("polling");
         let node = domain.0.node("sut").expect("node");

@@ -134,10 +134,16 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         heartbeats
             .drain(|b: &Heartbeat| beats.push(b.service_name()))
             .map_err(exit::runtime)?;
-        // Which services are up, for dependencies.
+        // Which services are up, and which stopped for good, for
+        // dependencies.
         let up: Vec<String> = services
             .iter()
             .filter(|s| matches!(s.phase, Phase::Up { .. }))
+            .map(|s| s.spec.name.clone())
+            .collect();
+        let done: Vec<String> = services
+            .iter()
+            .filter(|s| matches!(s.phase, Phase::Done))
             .map(|s| s.spec.name.clone())
             .collect();
         let phases_before: Vec<(u8, u32)> = services.iter().map(phase_code).collect();
@@ -164,7 +170,14 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             let phase = std::mem::replace(&mut s.phase, Phase::Done);
             s.phase = match phase {
                 Phase::Waiting { not_before } => {
-                    let deps_up = s.spec.after.iter().all(|d| up.contains(d));
+                    // A restart does not wait for a dependency that is gone for
+                    // good (a recorder that died must not keep the planner
+                    // down); the first start does (see `stranded` below).
+                    let deps_up = s
+                        .spec
+                        .after
+                        .iter()
+                        .all(|d| up.contains(d) || (s.restarts > 0 && done.contains(d)));
                     if now >= not_before && deps_up {
                         match spawn(&s.spec, domain.name(), &spec.clock) {
                             Ok(child) => {
@@ -223,10 +236,10 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
                 Phase::Done => Phase::Done,
             };
         }
-        // A dependency that stopped for good strands its dependants: waiting
-        // for it would hang the launch.
+        // A dependency that stopped for good before its dependant ever
+        // started strands it: waiting for it would hang the launch.
         let stranded_now = services.iter().find_map(|s| {
-            let waiting = matches!(s.phase, Phase::Waiting { .. });
+            let waiting = matches!(s.phase, Phase::Waiting { .. }) && s.restarts == 0;
             let gone = s.spec.after.iter().find(|d| {
                 services
                     .iter()

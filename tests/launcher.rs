@@ -211,3 +211,43 @@ fn systemd_hears_ready_status_watchdog_and_stopping() {
     let _ = std::fs::remove_file(&socket_path);
     let _ = std::fs::remove_file(&file);
 }
+
+/// A dependency that fails for good before its dependant ever started
+/// ends the launch (exit 2) naming both, instead of waiting forever.
+#[test]
+fn a_dependency_that_never_comes_up_ends_the_launch() {
+    let sut = TestDomain::new("launcher-stranded");
+    let file = std::env::temp_dir().join(format!("{}.launch.toml", sut.name));
+    std::fs::write(
+        &file,
+        r#"
+[launch]
+clock = "wall"
+shutdown_timeout_ms = 1000
+
+[[service]]
+name = "broken"
+run = ["scan-pattern", "--rate-hz", "0"]
+restart = "never"
+
+[[service]]
+name = "dependant"
+run = ["scan-pattern"]
+after = ["broken"]
+"#,
+    )
+    .expect("launch file");
+    let out = sut.run_within(
+        &["launch", &file.to_string_lossy()],
+        Duration::from_secs(30),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", out.stderr);
+    assert!(
+        out.stderr
+            .contains("dependant cannot start: broken stopped for good"),
+        "{}",
+        out.stderr
+    );
+    assert_eq!(sut.leftovers(), Vec::<std::path::PathBuf>::new());
+    let _ = std::fs::remove_file(&file);
+}

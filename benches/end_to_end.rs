@@ -19,6 +19,8 @@
 
 #[path = "links/mod.rs"]
 mod links;
+#[path = "../tests/util/private_launch.rs"]
+mod private_launch;
 
 use agv_shared::clock::MonotonicClock;
 use agv_shared::domain::Domain;
@@ -60,12 +62,7 @@ fn pipeline(scenario: &str, time_scale: &str) -> Vec<u64> {
         .local_addr()
         .unwrap()
         .port();
-    let launch = std::fs::read_to_string(format!("{root}/launch/sim.toml"))
-        .unwrap()
-        .replace("127.0.0.1:2111", &format!("127.0.0.1:{port}"))
-        .replace("/tmp/agv-nav200", dir.join("nav200").to_str().unwrap());
-    let launch_file = dir.join("sim.toml");
-    std::fs::write(&launch_file, launch).unwrap();
+    let launch_file = private_launch::private_sim_launch(&dir, port, |t| t);
     let mut child = Command::new(env!("CARGO_BIN_EXE_agv"))
         .args(["--domain", &domain, "launch"])
         .arg(&launch_file)

@@ -57,6 +57,20 @@ fn by_stamp<T: Copy>(samples: Vec<(u64, T)>, stamp: impl Fn(&T) -> u64) -> HashM
     samples.into_iter().map(|(_, s)| (stamp(&s), s)).collect()
 }
 
+/// The sample stamped `stamp` if the decision `used` one, an error naming
+/// it when the recording lacks it.
+fn recorded_input<T>(
+    used: bool,
+    samples: &HashMap<u64, T>,
+    stamp: u64,
+    missing: impl FnOnce() -> Failure,
+) -> Result<Option<&T>, Failure> {
+    if !used {
+        return Ok(None);
+    }
+    samples.get(&stamp).map(Some).ok_or_else(missing)
+}
+
 fn same_tracks(a: &TrackList, b: &TrackList) -> bool {
     a.count == b.count && a.overflow_dropped == b.overflow_dropped && a.tracks() == b.tracks()
 }
@@ -173,36 +187,24 @@ pub fn compare(
                 now as f64 * 1e-9
             ))
         };
-        let scan = match wanted(inputs::SCAN) {
-            true => Some(
-                scans
-                    .get(&recorded.source_stamp_ns)
-                    .ok_or_else(|| missing("scan"))?,
-            ),
-            false => None,
-        };
-        let pose = match wanted(inputs::POSE) {
-            true => Some(
-                poses
-                    .get(&recorded.pose_stamp_ns)
-                    .ok_or_else(|| missing("pose"))?,
-            ),
-            false => None,
-        };
-        let tracks = match wanted(inputs::TRACKS) {
-            true => Some(
-                &**replayed_lists
-                    .get(&recorded.tracks_stamp_ns)
-                    .ok_or_else(|| missing("track list"))?,
-            ),
-            false => None,
-        };
+        let scan = recorded_input(
+            wanted(inputs::SCAN),
+            &scans,
+            recorded.source_stamp_ns,
+            || missing("scan"),
+        )?;
+        let pose = recorded_input(wanted(inputs::POSE), &poses, recorded.pose_stamp_ns, || {
+            missing("pose")
+        })?;
+        let tracks = recorded_input(
+            wanted(inputs::TRACKS),
+            &replayed_lists,
+            recorded.tracks_stamp_ns,
+            || missing("track list"),
+        )?
+        .map(|list| &**list);
         let goal = match wanted(inputs::GOAL) {
-            true => Some(
-                goals
-                    .get(&recorded.goal_stamp_ns)
-                    .ok_or_else(|| missing("goal"))?,
-            ),
+            true => recorded_input(true, &goals, recorded.goal_stamp_ns, || missing("goal"))?,
             false => fallback_goal.as_ref(),
         };
         let based_on = Inputs {

@@ -54,12 +54,7 @@ impl Mission {
         let mut domain = TestDomain::new(name);
         let dir = std::env::temp_dir().join(format!("agv-{}", domain.name));
         std::fs::create_dir_all(&dir).unwrap();
-        let text = std::fs::read_to_string(format!("{root}/launch/sim.toml"))
-            .unwrap()
-            .replace("127.0.0.1:2111", &format!("127.0.0.1:{}", free_port()))
-            .replace("/tmp/agv-nav200", dir.join("nav200").to_str().unwrap());
-        let file = dir.join("sim.toml");
-        std::fs::write(&file, edit(text)).unwrap();
+        let file = crate::private_launch::private_sim_launch(&dir, free_port(), edit);
         let report = dir.join("report.json");
         let scenario = format!("{root}/tests/scenarios/{scenario}.toml");
         let output = domain.spawn(&[

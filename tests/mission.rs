@@ -57,13 +57,7 @@ pub fn launch_scenario(
     let root = env!("CARGO_MANIFEST_DIR");
     let dir = std::env::temp_dir().join(format!("agv-mission-{}", d.name));
     std::fs::create_dir_all(&dir).unwrap();
-    let port = free_port();
-    let launch = std::fs::read_to_string(format!("{root}/launch/sim.toml"))
-        .unwrap()
-        .replace("127.0.0.1:2111", &format!("127.0.0.1:{port}"))
-        .replace("/tmp/agv-nav200", dir.join("nav200").to_str().unwrap());
-    let launch_file = dir.join("sim.toml");
-    std::fs::write(&launch_file, launch).unwrap();
+    let launch_file = crate::private_launch::private_sim_launch(&dir, free_port(), |t| t);
     let path = format!("{root}/tests/scenarios/{scenario}.toml");
     let report = dir.join("launch.json");
     let mut args = vec![

@@ -5,6 +5,9 @@
 //! at a time).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+/// `launch/sim.toml` with this mission's own port and pty.
+#[path = "util/private_launch.rs"]
+mod private_launch;
 /// Test domains, child processes and their output (not all of it used here).
 #[allow(unused_imports)]
 mod util;

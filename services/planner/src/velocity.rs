@@ -13,15 +13,16 @@
 //! 1. the nominal heading at the nominal speed;
 //! 2. faster on the nominal heading (pass ahead), only if it stays safe
 //!    with the obstacle `pass_ahead_s` further along its way;
-//! 3. slower on the nominal heading, down to stopping (wait), where waiting
-//!    is only safe if the obstacle would not walk into the stopped vehicle;
+//! 3. slower on the nominal heading, down to stopping (wait), only where
+//!    the obstacle will be out of the way: one that would still walk into
+//!    the vehicle where the slower rollout ends is met later, not avoided;
 //! 4. the nominal speed on a heading offset (steer around), the smallest
 //!    offset first, on the side chosen last time (left the first time)
 //!    unless the other side is safe with an offset `side_margin_rad`
 //!    smaller: with a person walking straight at the vehicle both sides are
 //!    nearly alike, and noise in the track must not decide the side.
 //!
-//! Nothing safe: stop (the most time before contact among the rest).
+//! Nothing safe: stop.
 use crate::Pose;
 use crate::collision::Footprint;
 use crate::free_space::FreeSpace;
@@ -42,7 +43,9 @@ pub struct PolicyConfig {
     /// Speed candidates are this far apart, m/s.
     pub speed_step_mps: f64,
     /// Heading offsets tried for steering around, rad, smallest first.
-    pub offsets_rad: [f64; 6],
+    /// Past 90 deg the vehicle turns away from the goal to dodge: a person
+    /// walking at a vehicle too close to pass is evaded, not waited for.
+    pub offsets_rad: [f64; 8],
     /// How much smaller the other side's offset must be to leave the
     /// preferred side, rad.
     pub side_margin_rad: f64,
@@ -66,7 +69,7 @@ impl Default for PolicyConfig {
             margin_m: 0.5,
             pass_ahead_s: 2.0,
             speed_step_mps: 0.05,
-            offsets_rad: [10.0, 20.0, 30.0, 45.0, 60.0, 80.0].map(f64::to_radians),
+            offsets_rad: [10.0, 20.0, 30.0, 45.0, 60.0, 80.0, 110.0, 135.0].map(f64::to_radians),
             side_margin_rad: 15f64.to_radians(),
             accel_mps2: 0.125,
             decel_mps2: 0.125,
@@ -173,12 +176,17 @@ impl Policy {
             }
             v += cfg.speed_step_mps;
         }
-        // 3. Slow down, down to waiting.
+        // 3. Slow down, down to waiting. Only an obstacle that will be out
+        // of the way is waited for: one that would still walk into the
+        // vehicle where the slower rollout ends (a person coming head-on)
+        // is not avoided by slowing, only met later, closer, with less
+        // room left to steer.
         let mut v = nominal_speed - cfg.speed_step_mps;
         while v > 1e-9 {
             if self
                 .first_contact(vehicle, nominal_heading, v, movers, 0.0)
                 .is_none()
+                && !self.still_in_the_way(vehicle, nominal_heading, v, movers)
             {
                 return choice(nominal_heading, v, Action::SlowDown);
             }
@@ -187,7 +195,7 @@ impl Policy {
         if self
             .first_contact(vehicle, nominal_heading, 0.0, movers, 0.0)
             .is_none()
-            && !movers.iter().any(|m| self.walks_into_stopped(vehicle, m))
+            && !self.still_in_the_way(vehicle, nominal_heading, 0.0, movers)
         {
             return choice(nominal_heading, 0.0, Action::Wait);
         }
@@ -225,25 +233,38 @@ impl Policy {
         (2.0 * self.config.decel_mps2 * room).sqrt()
     }
 
-    /// Whether an obstacle would come within the margin of the vehicle if
-    /// it stood still where it is now, ever (constant velocity).
-    fn walks_into_stopped(&self, vehicle: &Vehicle, m: &MovingObstacle) -> bool {
-        let speed = m.velocity[0].hypot(m.velocity[1]);
-        if speed < 1e-6 {
-            return false;
-        }
-        // Closest approach of the centre to the vehicle's centre ...
-        let d = [
-            vehicle.pose.x - m.position[0],
-            vehicle.pose.y - m.position[1],
-        ];
-        let t = ((d[0] * m.velocity[0] + d[1] * m.velocity[1]) / (speed * speed)).max(0.0);
-        let p = [
-            m.position[0] + m.velocity[0] * t,
-            m.position[1] + m.velocity[1] * t,
-        ];
-        // ... measured against the footprint there.
-        gap(vehicle.pose, vehicle.footprint, p) - m.radius - 2.0 * m.sigma < self.config.margin_m
+    /// Whether any obstacle, after the rollout of (heading, speed) over
+    /// the horizon, would still come within the margin of the vehicle
+    /// standing where the rollout ends, ever (constant velocity).
+    fn still_in_the_way(
+        &self,
+        vehicle: &Vehicle,
+        heading: f64,
+        speed: f64,
+        movers: &[MovingObstacle],
+    ) -> bool {
+        let mut end = vehicle.pose;
+        self.rollout(vehicle, heading, speed, |_, pose| {
+            end = pose;
+            false
+        });
+        let horizon = self.config.horizon_s;
+        movers.iter().any(|m| {
+            let speed = m.velocity[0].hypot(m.velocity[1]);
+            if speed < 1e-6 {
+                return false;
+            }
+            let from = [
+                m.position[0] + m.velocity[0] * horizon,
+                m.position[1] + m.velocity[1] * horizon,
+            ];
+            // Closest approach of the centre to the vehicle's centre ...
+            let d = [end.x - from[0], end.y - from[1]];
+            let t = ((d[0] * m.velocity[0] + d[1] * m.velocity[1]) / (speed * speed)).max(0.0);
+            let p = [from[0] + m.velocity[0] * t, from[1] + m.velocity[1] * t];
+            // ... measured against the footprint there.
+            gap(end, vehicle.footprint, p) - m.radius - 2.0 * m.sigma < self.config.margin_m
+        })
     }
 
     /// The first time the rollout of (heading, speed) comes within the
@@ -257,6 +278,49 @@ impl Policy {
         movers: &[MovingObstacle],
         sweep_s: f64,
     ) -> Option<f64> {
+        // An obstacle already within the margin must not get closer.
+        let limit = |m: &MovingObstacle| {
+            let now = gap(vehicle.pose, vehicle.footprint, m.position) - m.radius - 2.0 * m.sigma;
+            self.config.margin_m.min(now - 0.05).max(0.0)
+        };
+        let mut contact = None;
+        self.rollout(vehicle, heading, speed, |t, pose| {
+            let hit = movers.iter().any(|m| {
+                // Uncertainty grows with the prediction time.
+                let spread = m.radius + 2.0 * (m.sigma + m.velocity_sigma * t);
+                let sweeps: &[f64] = if sweep_s == 0.0 {
+                    &[0.0]
+                } else {
+                    &[0.0, 0.5, 1.0]
+                };
+                sweeps.iter().any(|sweep| {
+                    let tt = t + sweep * sweep_s;
+                    let p = [
+                        m.position[0] + m.velocity[0] * tt,
+                        m.position[1] + m.velocity[1] * tt,
+                    ];
+                    gap(pose, vehicle.footprint, p) - spread < limit(m)
+                })
+            });
+            if hit {
+                contact = Some(t);
+            }
+            hit
+        });
+        contact
+    }
+
+    /// Rolls (heading, speed) out over the horizon from the vehicle's
+    /// state, the speed ramping at its limits and the heading turning at
+    /// the turn rate, handing each step's time and pose to `visit` until
+    /// it returns true.
+    fn rollout(
+        &self,
+        vehicle: &Vehicle,
+        heading: f64,
+        speed: f64,
+        mut visit: impl FnMut(f64, Pose) -> bool,
+    ) {
         let cfg = &self.config;
         let steps = (cfg.horizon_s / cfg.step_s).ceil() as usize;
         let (mut x, mut y, mut th, mut v) = (
@@ -265,34 +329,11 @@ impl Policy {
             vehicle.pose.heading,
             vehicle.speed,
         );
-        // An obstacle already within the margin must not get closer.
-        let limit = |m: &MovingObstacle| {
-            let now = gap(vehicle.pose, vehicle.footprint, m.position) - m.radius - 2.0 * m.sigma;
-            cfg.margin_m.min(now - 0.05).max(0.0)
-        };
+        let dt = cfg.step_s;
         for k in 0..=steps {
-            let t = k as f64 * cfg.step_s;
-            let pose = Pose { x, y, heading: th };
-            for m in movers {
-                let limit = limit(m);
-                // Uncertainty grows with the prediction time.
-                let spread = m.radius + 2.0 * (m.sigma + m.velocity_sigma * t);
-                for sweep in [0.0, 0.5, 1.0] {
-                    let tt = t + sweep * sweep_s;
-                    let p = [
-                        m.position[0] + m.velocity[0] * tt,
-                        m.position[1] + m.velocity[1] * tt,
-                    ];
-                    if gap(pose, vehicle.footprint, p) - spread < limit {
-                        return Some(t);
-                    }
-                    if sweep_s == 0.0 {
-                        break;
-                    }
-                }
+            if visit(k as f64 * dt, Pose { x, y, heading: th }) {
+                return;
             }
-            // Advance: speed at its limits, heading at the turn rate.
-            let dt = cfg.step_s;
             let dv = if speed > v {
                 cfg.accel_mps2 * dt
             } else {
@@ -308,7 +349,6 @@ impl Policy {
             x += v * th.cos() * dt;
             y += v * th.sin() * dt;
         }
-        None
     }
 }
 
@@ -399,6 +439,27 @@ mod tests {
         // The same side next time.
         let again = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[oncoming]);
         assert_eq!(again.heading.signum(), c.heading.signum());
+    }
+
+    #[test]
+    fn an_oncoming_person_is_not_slowed_for_until_too_close_to_steer() {
+        // 7 m ahead, coming head-on: slowing down would push the contact
+        // past the horizon, the person would still walk into the vehicle.
+        let mut p = Policy::new(PolicyConfig::default());
+        let oncoming = person([7.0, 0.0], [-0.3, 0.0]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[oncoming]);
+        assert!(c.nominal_contact_s.is_some(), "{c:?}");
+        assert_eq!(c.action, Action::SteerAround, "{c:?}");
+        assert!((c.speed - 0.25).abs() < 1e-9, "{c:?}");
+    }
+
+    #[test]
+    fn a_person_walking_at_a_vehicle_too_close_to_pass_is_dodged_by_turning_away() {
+        let mut p = Policy::new(PolicyConfig::default());
+        let oncoming = person([3.2, 0.0], [-0.3, 0.0]);
+        let c = p.choose(&vehicle(0.0), 0.0, 0.25, &open(), &[oncoming]);
+        assert_eq!(c.action, Action::SteerAround, "{c:?}");
+        assert!(c.heading.abs() > core::f64::consts::FRAC_PI_2, "{c:?}");
     }
 
     #[test]

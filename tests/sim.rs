@@ -36,6 +36,19 @@ fn assert_success(name: &str) -> Report {
     r
 }
 
+/// Issue #5's accuracy: the moving person tracked within 5 cm and 5 cm/s
+/// (RMS, after each track's first second), no identity switch, no false
+/// track.
+fn assert_tracked_within_5_cm(r: &Report) {
+    let t = r.tracking.as_ref().expect("the run scores its tracks");
+    let (pos, vel) = (
+        t.position_rmse_m.expect("the person was tracked"),
+        t.velocity_rmse_mps.expect("the person was tracked"),
+    );
+    assert!(pos < 0.05 && vel < 0.05, "{pos:.3} m, {vel:.3} m/s");
+    assert_eq!((t.id_switches, t.false_tracks), (0, 0), "{t:?}");
+}
+
 /// The trajectory samples between two times.
 fn between(r: &Report, from: f64, to: f64) -> impl Iterator<Item = &[f64; 6]> {
     r.trajectory
@@ -73,6 +86,7 @@ fn thesis_transversal_gives_way_to_the_crossing_person() {
     );
     let later = between(&r, 120.0, 180.0).map(|p| p[4]).fold(0.0, f64::max);
     assert!(later > 0.24, "back to cruise: {later}");
+    assert_tracked_within_5_cm(&r);
 }
 
 #[test]
@@ -80,6 +94,8 @@ fn thesis_longitudinal_steers_round_the_oncoming_person() {
     let r = assert_success("thesis-longitudinal");
     let widest = r.trajectory.iter().map(|p| p[2].abs()).fold(0.0, f64::max);
     assert!(widest > 0.8, "steered aside by {widest} m only");
+    // Seen head-on, beside and leaving the field of view behind.
+    assert_tracked_within_5_cm(&r);
 }
 
 #[test]

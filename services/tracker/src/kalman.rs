@@ -13,6 +13,10 @@ pub struct KalmanConfig {
     pub accel_sigma: f64,
     /// Measurement noise of a cluster centroid, 1-sigma m.
     pub measurement_sigma: f64,
+    /// How far the centre of a truncated cluster (cut by the field of
+    /// view or by something in front) may be from the object's, 1-sigma
+    /// m: about a person's size. Used to associate it, never fused.
+    pub truncated_sigma: f64,
     /// Initial velocity uncertainty, 1-sigma m/s.
     pub initial_velocity_sigma: f64,
 }
@@ -22,6 +26,7 @@ impl Default for KalmanConfig {
         Self {
             accel_sigma: 0.5,
             measurement_sigma: 0.03,
+            truncated_sigma: 0.3,
             initial_velocity_sigma: 1.5,
         }
     }
@@ -72,23 +77,25 @@ impl Kalman {
         self.p = f * self.p * f.transpose() + q;
     }
 
-    /// Innovation and its covariance for a position measurement.
-    pub fn innovation(&self, z: [f64; 2], config: &KalmanConfig) -> (Vector2<f64>, Matrix2<f64>) {
+    /// Innovation and its covariance for a position measurement with
+    /// 1-sigma noise `sigma`.
+    pub fn innovation(&self, z: [f64; 2], sigma: f64) -> (Vector2<f64>, Matrix2<f64>) {
         let h = h();
-        let s = h * self.p * h.transpose() + Matrix2::identity() * config.measurement_sigma.powi(2);
+        let s = h * self.p * h.transpose() + Matrix2::identity() * sigma.powi(2);
         (Vector2::new(z[0], z[1]) - h * self.x, s)
     }
 
-    /// Squared Mahalanobis distance of a measurement (chi-square, 2 dof).
-    pub fn mahalanobis2(&self, z: [f64; 2], config: &KalmanConfig) -> f64 {
-        let (nu, s) = self.innovation(z, config);
+    /// Squared Mahalanobis distance of a measurement with 1-sigma noise
+    /// `sigma` (chi-square, 2 dof).
+    pub fn mahalanobis2(&self, z: [f64; 2], sigma: f64) -> f64 {
+        let (nu, s) = self.innovation(z, sigma);
         s.try_inverse()
             .map_or(f64::INFINITY, |si| nu.dot(&(si * nu)))
     }
 
-    /// Fuses a position measurement.
-    pub fn update(&mut self, z: [f64; 2], config: &KalmanConfig) {
-        let (nu, s) = self.innovation(z, config);
+    /// Fuses a position measurement with 1-sigma noise `sigma`.
+    pub fn update(&mut self, z: [f64; 2], sigma: f64) {
+        let (nu, s) = self.innovation(z, sigma);
         let Some(si) = s.try_inverse() else {
             return;
         };
@@ -97,7 +104,7 @@ impl Kalman {
         self.x += k * nu;
         // Joseph form keeps P symmetric and positive.
         let i_kh = Matrix4::identity() - k * h;
-        let r = Matrix2::identity() * config.measurement_sigma.powi(2);
+        let r = Matrix2::identity() * sigma.powi(2);
         self.p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
     }
 
@@ -136,11 +143,11 @@ mod tests {
         for k in 1..=50 {
             kf.predict(0.04, &cfg);
             let t = f64::from(k) * 0.04;
-            kf.update([0.3 * t, 1.0], &cfg);
+            kf.update([0.3 * t, 1.0], cfg.measurement_sigma);
         }
         let v = kf.velocity();
         assert!((v[0] - 0.3).abs() < 0.01 && v[1].abs() < 0.01, "{v:?}");
-        assert!(kf.mahalanobis2([0.3 * 2.0 + 0.012, 1.0], &cfg) < 9.21);
-        assert!(kf.mahalanobis2([5.0, 5.0], &cfg) > 1e3);
+        assert!(kf.mahalanobis2([0.3 * 2.0 + 0.012, 1.0], cfg.measurement_sigma) < 9.21);
+        assert!(kf.mahalanobis2([5.0, 5.0], cfg.measurement_sigma) > 1e3);
     }
 }

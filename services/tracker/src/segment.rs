@@ -10,6 +10,13 @@
 //! fragment must not start a track (it would look like something moving);
 //! an object that already has a track may still update it when it walks
 //! past a wall.
+//!
+//! A cluster whose outline is cut is marked `truncated`: it touches the
+//! first or last beam of the field of view, or the return just beyond one
+//! of its edges is nearer (something in front hides part of it). Its
+//! centre is pulled towards the visible part, so a person leaving the
+//! field of view behind the vehicle, or passing behind another, would seem
+//! to veer and slow down.
 use agv_shared::msg::ScanFrame;
 
 /// Segmentation settings.
@@ -26,6 +33,9 @@ pub struct SegmentConfig {
     /// A cluster is attached when a neighbour is nearer than this many
     /// breakpoints.
     pub attach_factor: f64,
+    /// A cluster is truncated when the return beyond an edge is nearer
+    /// than the edge by more than this, m.
+    pub occluded_by_m: f64,
 }
 
 impl Default for SegmentConfig {
@@ -36,6 +46,7 @@ impl Default for SegmentConfig {
             max_gap_m: 0.4,
             min_points: 3,
             attach_factor: 2.0,
+            occluded_by_m: 0.2,
         }
     }
 }
@@ -60,6 +71,9 @@ pub struct Cluster {
     /// Separated from a neighbour by less than `attach_factor`
     /// breakpoints: likely a fragment of a larger surface.
     pub attached: bool,
+    /// Cut by the field of view's edge or by something in front: the
+    /// centre is biased towards the visible part.
+    pub truncated: bool,
 }
 
 /// Where the scan was taken: vehicle pose (x, y, heading) in the world.
@@ -90,7 +104,8 @@ pub fn segment(scan: &ScanFrame, pose: Pose, config: &SegmentConfig, out: &mut V
     ];
     let step = f64::from(scan.angle_step_rad).abs();
     let mut acc = Accumulator::default();
-    let mut previous: Option<([f64; 2], f64)> = None;
+    let mut previous: Option<([f64; 2], f64, usize)> = None;
+    let last = scan.len().saturating_sub(1);
     for i in 0..scan.len() {
         let Some(range) = scan.valid_range_m(i) else {
             // An invalid return ends nothing by itself, but a gap of
@@ -103,18 +118,24 @@ pub fn segment(scan: &ScanFrame, pose: Pose, config: &SegmentConfig, out: &mut V
             origin[0] + range * angle.cos(),
             origin[1] + range * angle.sin(),
         ];
-        if let Some((q, q_range)) = previous {
+        if let Some((q, q_range, q_index)) = previous {
             let gap = (p[0] - q[0]).hypot(p[1] - q[1]);
             let limit = breakpoint(config, q_range, step);
             if gap > limit {
                 let close = gap < config.attach_factor * limit;
+                // Only a return in the very next beam hides an edge: past
+                // a few beams with no return there is open space.
+                let adjacent = i - q_index <= 2;
                 acc.attached |= close;
+                acc.truncated |= adjacent && range < q_range - config.occluded_by_m;
                 acc.flush(config, origin, out);
                 acc.attached = close;
+                acc.truncated = adjacent && q_range < range - config.occluded_by_m;
             }
         }
+        acc.truncated |= i == 0 || i == last;
         acc.add(p, range);
-        previous = Some((p, range));
+        previous = Some((p, range, i));
     }
     acc.flush(config, origin, out);
 }
@@ -127,6 +148,7 @@ struct Accumulator {
     last: [f64; 2],
     nearest: ([f64; 2], f64),
     attached: bool,
+    truncated: bool,
 }
 
 impl Accumulator {
@@ -159,6 +181,7 @@ impl Accumulator {
                 extent_m: extent,
                 points: self.n,
                 attached: self.attached,
+                truncated: self.truncated,
             });
         }
         *self = Self::default();
@@ -206,6 +229,42 @@ mod tests {
             fragments.iter().all(|c| c.attached),
             "every small piece of the wall is attached: {fragments:?}"
         );
+    }
+
+    #[test]
+    fn a_cut_outline_is_truncated_a_whole_one_is_not() {
+        use agv_shared::noise::Noise;
+        use agv_sim::raycast::Geometry;
+        use agv_sim::scenario::Shape;
+        let disc = Shape::Disc { radius: 0.3 };
+        let at_bearing =
+            |deg: f64, r: f64| [r * deg.to_radians().cos(), r * deg.to_radians().sin()];
+        let clusters = |shapes: Vec<([f64; 2], Shape)>| {
+            let g = Geometry {
+                shapes,
+                walls: None,
+            };
+            let scan = g.scan_from_origin(1081, 0.25, 20.0, 0.01, &mut Noise::new(9));
+            let mut out = Vec::new();
+            segment(&scan, Pose::default(), &SegmentConfig::default(), &mut out);
+            out
+        };
+        let near = |out: &[Cluster], p: [f64; 2]| {
+            *out.iter()
+                .find(|c| (c.centroid[0] - p[0]).hypot(c.centroid[1] - p[1]) < 0.5)
+                .expect("a cluster there")
+        };
+        // In the open, and right beside the field of view's edge.
+        let open = at_bearing(-120.0, 2.0);
+        assert!(!near(&clusters(vec![(open, disc)]), open).truncated);
+        let leaving = at_bearing(-134.0, 2.0);
+        assert!(near(&clusters(vec![(leaving, disc)]), leaving).truncated);
+        // Half behind a nearer person: the far one is cut, the near one
+        // (with open space behind it on both sides) is whole.
+        let (front, back) = (at_bearing(10.0, 3.0), at_bearing(15.0, 6.0));
+        let out = clusters(vec![(front, disc), (back, disc)]);
+        assert!(!near(&out, front).truncated);
+        assert!(near(&out, back).truncated);
     }
 
     #[test]

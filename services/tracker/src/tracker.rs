@@ -72,6 +72,9 @@ struct Live {
     cluster: Cluster,
     /// Consecutive scans that looked through where the track should be.
     seen_through: u32,
+    /// Last time only a cut outline of it was seen, s: known to be there,
+    /// not measured.
+    glimpsed_s: f64,
     /// Where it was first measured.
     born_at: [f64; 2],
 }
@@ -118,7 +121,7 @@ impl Tracker {
         let mut cost = Vec::with_capacity(rows * cols);
         for t in &self.tracks {
             for c in &self.clusters {
-                cost.push(t.kf.mahalanobis2(c.center, &cfg.kalman));
+                cost.push(t.kf.mahalanobis2(c.center, noise(c, &cfg.kalman)));
             }
         }
         let matches = assign(&cost, rows, cols, cfg.gate);
@@ -126,11 +129,7 @@ impl Tracker {
         for (t, m) in self.tracks.iter_mut().zip(&matches) {
             if let Some(j) = *m {
                 used[j] = true;
-                let c = self.clusters[j];
-                t.kf.update(c.center, &cfg.kalman);
-                t.last_hit_s = t_s;
-                t.hits |= 1;
-                t.cluster = c;
+                t.observe(&self.clusters[j], t_s, &cfg.kalman);
             }
         }
         // Second chance for tracks that missed: a track coming out of an
@@ -153,17 +152,14 @@ impl Tracker {
                 if let Some(f) = m {
                     let (i, j) = (lost[k], free[f]);
                     used[j] = true;
-                    let c = self.clusters[j];
-                    let t = &mut self.tracks[i];
-                    t.kf.update(c.center, &cfg.kalman);
-                    t.last_hit_s = t_s;
-                    t.hits |= 1;
-                    t.cluster = c;
+                    self.tracks[i].observe(&self.clusters[j], t_s, &cfg.kalman);
                 }
             }
         }
         for (j, c) in self.clusters.iter().enumerate() {
-            if !used[j] && !c.attached {
+            // Fragments and cut outlines do not start tracks: their
+            // centres move while the object does not.
+            if !used[j] && !c.attached && !c.truncated {
                 self.tracks.push(Live {
                     id: self.next_id,
                     kf: Kalman::new(c.center, &cfg.kalman),
@@ -174,6 +170,7 @@ impl Tracker {
                     class: TrackClass::Unknown,
                     cluster: *c,
                     seen_through: 0,
+                    glimpsed_s: f64::NEG_INFINITY,
                     born_at: c.center,
                 });
                 self.next_id = self.next_id.wrapping_add(1).max(1);
@@ -183,7 +180,7 @@ impl Tracker {
         // sees through its predicted position is not hidden, it is gone
         // (a ghost from a fragment, or a person who turned away).
         for t in &mut self.tracks {
-            if t.last_hit_s == t_s {
+            if t.last_hit_s == t_s || t.glimpsed_s == t_s {
                 t.seen_through = 0;
             } else if sees_through(scan, pose, t.kf.position(), cfg.occlusion_margin_m) {
                 t.seen_through += 1;
@@ -273,6 +270,35 @@ impl Tracker {
     }
 }
 
+/// How far a cluster's centre may be from the object's, 1-sigma m.
+fn noise(c: &Cluster, k: &KalmanConfig) -> f64 {
+    if c.truncated {
+        k.truncated_sigma
+    } else {
+        k.measurement_sigma
+    }
+}
+
+impl Live {
+    /// The cluster associated with this track in the scan at `t_s`. A
+    /// cut outline only says the object is there: its centre is biased
+    /// towards the visible part by up to the object's size, the same way
+    /// scan after scan, and fusing it would bend the velocity (a person
+    /// leaving the field of view behind the vehicle would seem to slow
+    /// and veer). The filter predicts through it, as through an
+    /// occlusion.
+    fn observe(&mut self, c: &Cluster, t_s: f64, config: &KalmanConfig) {
+        if c.truncated {
+            self.glimpsed_s = t_s;
+            return;
+        }
+        self.kf.update(c.center, config.measurement_sigma);
+        self.last_hit_s = t_s;
+        self.hits |= 1;
+        self.cluster = *c;
+    }
+}
+
 /// Whether the scan looks past `p` (world): the beams around its bearing
 /// return nothing nearer than its distance plus `margin`. False outside
 /// the field of view (nothing is known there).
@@ -352,6 +378,42 @@ mod tests {
         let (pos_rmse, vel_rmse) = ((pos_se / n).sqrt(), (vel_se / n).sqrt());
         assert!(pos_rmse < 0.05, "position RMSE {pos_rmse}");
         assert!(vel_rmse < 0.05, "velocity RMSE {vel_rmse}");
+    }
+
+    #[test]
+    fn a_person_leaving_the_field_of_view_keeps_its_velocity() {
+        // The thesis' longitudinal case just after passing: the person
+        // walks on beside and then behind the vehicle, out of the 270 deg
+        // field of view. The visible part of its outline shrinks towards
+        // the edge; fused, it would make the person seem to slow and veer.
+        let mut noise = agv_shared::noise::Noise::new(8);
+        let mut sut = Tracker::new(TrackerConfig::default());
+        let mut out = TrackList::default();
+        let mut worst: (f64, f64) = (0.0, 0.0);
+        let mut followed_until = 0.0;
+        for k in 0..300 {
+            let t = f64::from(k) * 0.04;
+            let truth = [1.0 - 0.3 * t, -1.6];
+            let scan = scan_of(&[person(truth)], &mut noise);
+            sut.step(&scan, Pose::default(), t, &mut out);
+            if t < 1.5 {
+                continue;
+            }
+            let Some(tr) = out.tracks().iter().find(|tr| tr.id == 1) else {
+                break;
+            };
+            let position = (f64::from(tr.position_m[0]) - truth[0])
+                .hypot(f64::from(tr.position_m[1]) - truth[1]);
+            let velocity =
+                (f64::from(tr.velocity_mps[0]) + 0.3).hypot(f64::from(tr.velocity_mps[1]));
+            worst = (worst.0.max(position), worst.1.max(velocity));
+            followed_until = t;
+        }
+        // The outline reaches the edge (bearing -135 deg) near t = 7 s and
+        // is gone past it near t = 10.7 s.
+        assert!(followed_until > 9.0, "followed until {followed_until} s");
+        assert!(worst.0 < 0.08, "position off by {:.3} m", worst.0);
+        assert!(worst.1 < 0.06, "velocity off by {:.3} m/s", worst.1);
     }
 
     #[test]

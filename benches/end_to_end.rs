@@ -11,10 +11,19 @@
 //! between two processes through the same transport helpers, doubled for
 //! the pipeline's two hops.
 //!
+//! Then from drive command to motor command: the wheel loop polls drive
+//! commands in its 1 kHz cycle and names the one it follows in every
+//! motor command (`command_stamp_ns`); the latency is from receiving a
+//! drive command to receiving the first motor command that follows it.
+//! Watching motor commands means one more listener the wheel loop
+//! notifies every cycle, so that is a run of its own (`launch-short` in
+//! real time), not mixed into the scan-to-command one.
+//!
 //! Not criterion: criterion repeats a closure, and a running system is not
 //! one. Run: `cargo bench --bench end_to_end` (thesis longitudinal and
-//! static at 4x, about 10 000 scans, 2 minutes); `-- --quick` for
-//! `launch-short` only (about 1 200 scans, 15 s).
+//! static at 4x, about 10 000 scans, 2 minutes, then `launch-short` in
+//! real time, 1 minute); `-- --quick` for `launch-short` at 4x only
+//! (about 1 200 scans, 15 s each).
 #![allow(clippy::expect_used, clippy::panic, clippy::unwrap_used)]
 
 #[path = "links/mod.rs"]
@@ -24,7 +33,7 @@ mod private_launch;
 
 use agv_shared::clock::MonotonicClock;
 use agv_shared::domain::Domain;
-use agv_shared::msg::{CommandOrigin, DriveCommand, ScanFrame, inputs};
+use agv_shared::msg::{CommandOrigin, DriveCommand, MotorCommand, ScanFrame, inputs};
 use agv_shared::topics;
 use agv_shared::transport::{Input, Subscriber, wait_loop};
 use core::ops::ControlFlow;
@@ -50,9 +59,18 @@ fn floor(exchanges: usize) -> Vec<u64> {
         .collect()
 }
 
-/// Runs `scenario` through `agv launch` and returns the scan-to-command
-/// latencies, ns.
-fn pipeline(scenario: &str, time_scale: &str) -> Vec<u64> {
+/// What to measure while the system runs.
+#[derive(Clone, Copy, PartialEq)]
+enum Watch {
+    /// Scan to drive command.
+    ScanToCommand,
+    /// Drive command to motor command.
+    CommandToMotor,
+}
+
+/// Runs `scenario` through `agv launch` and returns the latencies of
+/// `watch`, ns.
+fn pipeline(scenario: &str, time_scale: &str, watch: Watch) -> Vec<u64> {
     let root = env!("CARGO_MANIFEST_DIR");
     let domain = format!("e2e{}", std::process::id());
     let dir = std::env::temp_dir().join(format!("agv-e2e-{domain}"));
@@ -81,50 +99,76 @@ fn pipeline(scenario: &str, time_scale: &str) -> Vec<u64> {
     let node = domain_handle.node("e2e-observer").unwrap();
     let scans = Subscriber::new(&node, &topics::SCAN_FRONT).unwrap();
     let commands = Subscriber::new(&node, &topics::DRIVE_COMMAND).unwrap();
-    let mut seen: HashMap<u64, u64> = HashMap::new();
-    let mut order: VecDeque<u64> = VecDeque::new();
-    let mut answered: HashSet<u64> = HashSet::new();
+    let motor = (watch == Watch::CommandToMotor)
+        .then(|| Subscriber::new(&node, &topics::MOTOR_COMMAND).unwrap());
+    let mut scan_received = Received::default();
+    let mut command_received = Received::default();
     let mut latencies = Vec::new();
-    let _ = wait_loop(
-        &[
-            (&scans as &dyn Input, None),
-            (&commands as &dyn Input, None),
-        ],
-        Some(Duration::from_millis(100)),
-        |_| {
-            let now = MonotonicClock::now_ns();
-            let _ = scans.drain(|s| {
-                seen.insert(s.header.stamp_ns, now);
-                order.push_back(s.header.stamp_ns);
-                if order.len() > 500
-                    && let Some(old) = order.pop_front()
-                {
-                    seen.remove(&old);
-                    answered.remove(&old);
-                }
-            });
-            let _ = commands.drain(|c: &DriveCommand| {
-                let source = c.source_stamp_ns;
-                if c.origin() == CommandOrigin::Planner
-                    && c.inputs & inputs::SCAN != 0
-                    && answered.insert(source)
-                    && let Some(t) = seen.get(&source)
-                {
-                    latencies.push(now.saturating_sub(*t));
-                }
-            });
-            match child.try_wait() {
-                Ok(Some(_)) => ControlFlow::Break(()),
-                _ => ControlFlow::Continue(()),
+    let mut watched: Vec<(&dyn Input, Option<Duration>)> = vec![(&scans, None), (&commands, None)];
+    if let Some(m) = &motor {
+        watched.push((m, None));
+    }
+    let _ = wait_loop(&watched, Some(Duration::from_millis(100)), |_| {
+        let now = MonotonicClock::now_ns();
+        let _ = scans.drain(|s| scan_received.note(s.header.stamp_ns, now));
+        let _ = commands.drain(|c: &DriveCommand| {
+            command_received.note(c.header.stamp_ns, now);
+            if watch == Watch::ScanToCommand
+                && c.origin() == CommandOrigin::Planner
+                && c.inputs & inputs::SCAN != 0
+                && let Some(t) = scan_received.first_answer(c.source_stamp_ns)
+            {
+                latencies.push(now.saturating_sub(t));
             }
-        },
-    );
+        });
+        if let Some(m) = &motor {
+            let _ = m.drain(|c: &MotorCommand| {
+                if let Some(t) = command_received.first_answer(c.command_stamp_ns) {
+                    latencies.push(now.saturating_sub(t));
+                }
+            });
+        }
+        match child.try_wait() {
+            Ok(Some(_)) => ControlFlow::Break(()),
+            _ => ControlFlow::Continue(()),
+        }
+    });
     let status = child.wait().unwrap();
-    drop((scans, commands, node));
+    drop(watched);
+    drop((scans, commands, motor, node));
     let _ = domain_handle.clean(true);
     let _ = std::fs::remove_dir_all(&dir);
     assert!(status.success(), "agv launch on {scenario}: {status}");
     latencies
+}
+
+/// When this observer received the recent samples of a topic, by stamp,
+/// and which of them something downstream has answered already.
+#[derive(Default)]
+struct Received {
+    at: HashMap<u64, u64>,
+    order: VecDeque<u64>,
+    answered: HashSet<u64>,
+}
+
+impl Received {
+    fn note(&mut self, stamp: u64, now: u64) {
+        self.at.insert(stamp, now);
+        self.order.push_back(stamp);
+        if self.order.len() > 500
+            && let Some(old) = self.order.pop_front()
+        {
+            self.at.remove(&old);
+            self.answered.remove(&old);
+        }
+    }
+
+    /// When the sample stamped `stamp` was received, the first time an
+    /// answer to it is seen.
+    fn first_answer(&mut self, stamp: u64) -> Option<u64> {
+        let t = *self.at.get(&stamp)?;
+        self.answered.insert(stamp).then_some(t)
+    }
 }
 
 fn main() {
@@ -143,12 +187,20 @@ fn main() {
     let [h50, h99, hmax] = summary(&mut hop);
     let mut all = Vec::new();
     for s in scenarios {
-        let mut l = pipeline(s, "4");
+        let mut l = pipeline(s, "4", Watch::ScanToCommand);
         eprintln!("{s}: {} scans answered", l.len());
         all.append(&mut l);
     }
+    let mut motor = pipeline(
+        "launch-short",
+        if quick { "4" } else { "1" },
+        Watch::CommandToMotor,
+    );
+    eprintln!("launch-short: {} drive commands followed", motor.len());
     let n = all.len();
     let [p50, p99, max] = summary(&mut all);
+    let motor_n = motor.len();
+    let [m50, m99, mmax] = summary(&mut motor);
     println!(
         "end to end, {n} scans ({}), time-scale 4:",
         scenarios.join(", ")
@@ -167,4 +219,9 @@ fn main() {
         2.0 * h99
     );
     println!("p50 ratio to the two-hop floor: {:.2}", p50 / (2.0 * h50));
+    println!(
+        "| drive command -> wheel loop (1 kHz poll) -> motor command, {motor_n} commands, \
+         launch-short at {}x | {m50:.0} | {m99:.0} | {mmax:.0} |",
+        if quick { 4 } else { 1 }
+    );
 }

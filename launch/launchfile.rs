@@ -74,6 +74,13 @@ struct RawService {
     cpu: Option<usize>,
 }
 
+/// CPUs online on this machine.
+fn online_cpus() -> usize {
+    // SAFETY: plain libc query.
+    let n = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) };
+    usize::try_from(n).unwrap_or(1).max(1)
+}
+
 fn default_restart() -> RestartPolicy {
     RestartPolicy::OnFailure
 }
@@ -113,7 +120,7 @@ pub struct ServiceSpec {
     pub critical: bool,
     /// SCHED_FIFO priority, for the wheel loop.
     pub rt_priority: Option<u8>,
-    /// CPU to pin to.
+    /// CPU the launcher pins it to (the whole process, before it runs).
     pub cpu: Option<usize>,
 }
 
@@ -237,6 +244,17 @@ impl LaunchSpec {
                 return Err(fail(
                     key("rt_priority"),
                     format!("{p} is not a SCHED_FIFO priority (1-99)"),
+                ));
+            }
+            if let Some(cpu) = s.cpu
+                && cpu >= online_cpus()
+            {
+                return Err(fail(
+                    key("cpu"),
+                    format!(
+                        "CPU {cpu} does not exist here (CPUs 0-{} are online)",
+                        online_cpus() - 1
+                    ),
                 ));
             }
             services.push(ServiceSpec {
@@ -485,5 +503,9 @@ mod tests {
         let e = parse("[[service]]\nname = \"w\"\nrun = [\"wheels\"]\nrt_priority = 120\n")
             .expect_err("prio");
         assert_eq!(e.key, "service[0].rt_priority");
+        let e =
+            parse("[[service]]\nname = \"w\"\nrun = [\"wheels\"]\ncpu = 4096\n").expect_err("cpu");
+        assert_eq!(e.key, "service[0].cpu");
+        assert!(e.reason.contains("CPU 4096 does not exist"), "{}", e.reason);
     }
 }

@@ -134,7 +134,7 @@ mod tests {
         assert_layout::<FusedPose>(144, 8);
         assert_layout::<TrackList>(8232, 8);
         assert_layout::<DriveCommand>(72, 8);
-        assert_layout::<MotorCommand>(40, 8);
+        assert_layout::<MotorCommand>(48, 8);
         assert_layout::<MotorFeedback>(40, 8);
         assert_layout::<WheelState>(192, 8);
         assert_layout::<Goal>(48, 8);

@@ -68,9 +68,31 @@ enum Watch {
     CommandToMotor,
 }
 
-/// Runs `scenario` through `agv launch` and returns the latencies of
-/// `watch`, ns.
-fn pipeline(scenario: &str, time_scale: &str, watch: Watch) -> Vec<u64> {
+/// Where the services run: (service, CPU) pairs for the launch file, the
+/// rest left to the scheduler.
+type Placement = &'static [(&'static str, usize)];
+
+/// The launch file's own placement (the wheel loop on CPU 1).
+const AS_LAUNCHED: Placement = &[("wheels", 1)];
+
+/// `launch/sim.toml`'s text with `placement` instead of its own `cpu` keys.
+fn placed(text: String, placement: Placement) -> String {
+    let mut out = String::new();
+    for line in text.lines().filter(|l| !l.starts_with("cpu = ")) {
+        out.push_str(line);
+        out.push('\n');
+        for (service, cpu) in placement {
+            if line == format!("name = \"{service}\"") {
+                out.push_str(&format!("cpu = {cpu}\n"));
+            }
+        }
+    }
+    out
+}
+
+/// Runs `scenario` through `agv launch` with `placement` and returns the
+/// latencies of `watch`, ns.
+fn pipeline(scenario: &str, time_scale: &str, watch: Watch, placement: Placement) -> Vec<u64> {
     let root = env!("CARGO_MANIFEST_DIR");
     let domain = format!("e2e{}", std::process::id());
     let dir = std::env::temp_dir().join(format!("agv-e2e-{domain}"));
@@ -80,7 +102,7 @@ fn pipeline(scenario: &str, time_scale: &str, watch: Watch) -> Vec<u64> {
         .local_addr()
         .unwrap()
         .port();
-    let launch_file = private_launch::private_sim_launch(&dir, port, |t| t);
+    let launch_file = private_launch::private_sim_launch(&dir, port, |t| placed(t, placement));
     let mut child = Command::new(env!("CARGO_BIN_EXE_agv"))
         .args(["--domain", &domain, "launch"])
         .arg(&launch_file)
@@ -187,7 +209,7 @@ fn main() {
     let [h50, h99, hmax] = summary(&mut hop);
     let mut all = Vec::new();
     for s in scenarios {
-        let mut l = pipeline(s, "4", Watch::ScanToCommand);
+        let mut l = pipeline(s, "4", Watch::ScanToCommand, AS_LAUNCHED);
         eprintln!("{s}: {} scans answered", l.len());
         all.append(&mut l);
     }
@@ -195,6 +217,7 @@ fn main() {
         "launch-short",
         if quick { "4" } else { "1" },
         Watch::CommandToMotor,
+        AS_LAUNCHED,
     );
     eprintln!("launch-short: {} drive commands followed", motor.len());
     let n = all.len();
@@ -224,4 +247,44 @@ fn main() {
          launch-short at {}x | {m50:.0} | {m99:.0} | {mmax:.0} |",
         if quick { 4 } else { 1 }
     );
+    placements(if quick {
+        "launch-short"
+    } else {
+        "thesis-static"
+    });
+}
+
+/// Scan to drive command under different CPU placements set in the launch
+/// file: the same-vCPU wake-ups are several times cheaper on this VM than
+/// cross-vCPU ones, and the pipeline is two wake-ups per scan.
+fn placements(scenario: &str) {
+    const RUNS: [(&str, Placement); 4] = [
+        ("none pinned", &[]),
+        ("as launched: wheel loop on CPU 1", AS_LAUNCHED),
+        (
+            "pipeline (world, lms151, tracker, planner) on CPU 0, control (plant, wheels, nav200) on CPU 1",
+            &[
+                ("world", 0),
+                ("lms151", 0),
+                ("tracker", 0),
+                ("planner", 0),
+                ("plant", 1),
+                ("wheels", 1),
+                ("nav200", 1),
+            ],
+        ),
+        (
+            "every hop across: lms151 on 0, tracker on 1, planner on 0",
+            &[("lms151", 0), ("tracker", 1), ("planner", 0), ("wheels", 1)],
+        ),
+    ];
+    println!("scan -> drive command by CPU placement ({scenario}, time-scale 4):");
+    println!("| placement | scans | p50 (us) | p99 (us) | max (us) |");
+    println!("|---|---|---|---|---|");
+    for (name, placement) in RUNS {
+        let mut l = pipeline(scenario, "4", Watch::ScanToCommand, placement);
+        let n = l.len();
+        let [p50, p99, max] = summary(&mut l);
+        println!("| {name} | {n} | {p50:.0} | {p99:.0} | {max:.0} |");
+    }
 }

@@ -21,8 +21,9 @@
 //!
 //! Not criterion: criterion repeats a closure, and a running system is not
 //! one. Run: `cargo bench --bench end_to_end` (thesis longitudinal and
-//! static at 4x, about 10 000 scans, 2 minutes, then `launch-short` in
-//! real time, 1 minute); `-- --quick` for `launch-short` at 4x only
+//! static and `launch-short` at 4x, about 11 000 scans, 2.5 minutes, then
+//! `launch-short` in real time, 1 minute, then four CPU placements on
+//! thesis static, 4 minutes); `-- --quick` for `launch-short` at 4x only
 //! (about 1 200 scans, 15 s each).
 #![allow(clippy::expect_used, clippy::panic, clippy::unwrap_used)]
 
@@ -203,7 +204,7 @@ fn main() {
     let scenarios: &[&str] = if quick {
         &["launch-short"]
     } else {
-        &["thesis-longitudinal", "thesis-static"]
+        &["thesis-longitudinal", "thesis-static", "launch-short"]
     };
     let mut hop = floor(if quick { 2000 } else { 10_000 });
     let [h50, h99, hmax] = summary(&mut hop);

@@ -1,12 +1,18 @@
 //! One planner cycle with 0, 5 and 20 moving tracks: a 1081-beam scan of
 //! two boxes ahead (thesis Fig. 5.8's geometry seen from the start),
 //! masking, the free-space function (360 headings), tangent bug, the
-//! moving-obstacle policy's rollouts and the collision prediction.
+//! moving-obstacle policy's rollouts and the collision prediction. Then
+//! its stages alone on the same scan, to show where a cycle's time goes:
+//! the scan as world points, the free-space function over them, tangent
+//! bug's step.
 //!
 //! Run: `cargo bench --bench planner_cycle`
 #![allow(clippy::expect_used)]
 
-use agv_planner::{Inputs, Planner, PlannerConfig};
+use agv_planner::free_space::FreeSpace;
+use agv_planner::perception::{field_of_view, static_points};
+use agv_planner::tangent_bug::TangentBug;
+use agv_planner::{Inputs, Planner, PlannerConfig, Pose};
 use agv_shared::msg::{
     FusedPose, Goal, Header, PoseStatus, ScanFrame, Track, TrackClass, TrackList, TrackState,
 };
@@ -116,5 +122,43 @@ fn planner_cycle(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, planner_cycle);
+fn planner_stages(c: &mut Criterion) {
+    let scan = scan();
+    let config = PlannerConfig::default();
+    let pose = Pose::default();
+    let mut points = Vec::with_capacity(scan.len());
+    let mut group = c.benchmark_group("planner/stages_1081_beams");
+    group.bench_function("static_points", |b| {
+        b.iter(|| {
+            static_points(
+                black_box(&scan),
+                pose,
+                config.range_m,
+                &[],
+                config.mask_margin_m,
+                &mut points,
+            )
+        })
+    });
+    let fov = field_of_view(&scan, pose);
+    let mut free = FreeSpace::new(config.bins);
+    group.bench_function("free_space", |b| {
+        b.iter(|| {
+            free.compute(
+                [0.0, 0.0],
+                black_box(&points),
+                config.inflation_m,
+                config.range_m,
+                fov,
+            )
+        })
+    });
+    let mut bug = TangentBug::new(config.bug);
+    group.bench_function("tangent_bug", |b| {
+        b.iter(|| black_box(bug.step([0.0, 0.0], [35.0, -4.0], &free, black_box(&points))))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, planner_cycle, planner_stages);
 criterion_main!(benches);

@@ -86,6 +86,7 @@ impl FreeSpace {
             self.free[k] = if known { range } else { 0.0 };
         }
         let bin_width = TAU / n as f64;
+        let (sin_step, cos_step) = bin_width.sin_cos();
         for p in points {
             let d = [p[0] - origin[0], p[1] - origin[1]];
             let dist = d[0].hypot(d[1]);
@@ -102,22 +103,29 @@ impl FreeSpace {
             let reach = (half / bin_width).ceil() as isize + 1;
             let centre = self.bin(angle) as isize;
             // Bin j's heading relative to the point, without wrapping in
-            // the inner loop (|delta| stays well below pi).
+            // the inner loop (|delta| stays well below pi). Its cosine and
+            // sine by rotating one bin at a time: two multiply-adds per bin
+            // instead of two transcendental calls (this loop was 70 % of a
+            // planner cycle).
             let offset = wrap(self.heading(centre as usize) - angle);
+            let (mut sin_d, mut cos_d) = (offset - reach as f64 * bin_width).sin_cos();
+            let cos_half = half.cos();
             for j in -reach..=reach {
+                let (sin_here, cos_here) = (sin_d, cos_d);
+                (sin_d, cos_d) = (
+                    sin_here * cos_step + cos_here * sin_step,
+                    cos_here * cos_step - sin_here * sin_step,
+                );
                 let k = (centre + j).rem_euclid(n as isize) as usize;
-                if !self.known[k] {
-                    continue;
-                }
-                let delta = offset + j as f64 * bin_width;
-                if delta.abs() > half {
+                // |delta| <= half, for |delta| < pi and half <= pi/2.
+                if !self.known[k] || cos_here < cos_half {
                     continue;
                 }
                 let hit = if dist <= radius {
                     0.0
                 } else {
-                    let along = dist * delta.cos();
-                    let perp = dist * delta.sin();
+                    let along = dist * cos_here;
+                    let perp = dist * sin_here;
                     (along - (radius * radius - perp * perp).max(0.0).sqrt()).max(0.0)
                 };
                 if hit < self.free[k] {
@@ -269,6 +277,53 @@ mod tests {
             (behind - 5.0 * 45f64.to_radians().sin()).abs() < 0.1,
             "{behind}"
         );
+    }
+
+    #[test]
+    fn every_bin_is_the_distance_to_the_first_disc_it_meets() {
+        // Against the definition, bin by bin with the trigonometry done
+        // directly: the free distance along heading h is where a ray from
+        // the origin first enters a disc of `radius` round a point.
+        let mut noise = agv_shared::noise::Noise::new(21);
+        let (radius, range) = (0.8, 20.0);
+        let points: Vec<[f64; 2]> = (0..400)
+            .map(|_| {
+                let (r, a) = (0.3 + 19.0 * noise.uniform(), noise.uniform() * TAU);
+                [1.0 + r * a.cos(), -2.0 + r * a.sin()]
+            })
+            .collect();
+        let origin = [1.0, -2.0];
+        let fov = (-2.0, 2.5);
+        let mut fs = FreeSpace::new(360);
+        fs.compute(origin, &points, radius, range, fov);
+        for k in 0..fs.bins() {
+            let h = fs.heading(k);
+            let known = wrap(h - fov.0).rem_euclid(TAU) <= fov.1 - fov.0;
+            let expected = if !known {
+                0.0
+            } else {
+                points
+                    .iter()
+                    .filter_map(|p| {
+                        let (dx, dy) = (p[0] - origin[0], p[1] - origin[1]);
+                        let along = dx * h.cos() + dy * h.sin();
+                        let perp = -dx * h.sin() + dy * h.cos();
+                        let dist = dx.hypot(dy);
+                        if dist <= radius {
+                            // Towards it (within 90 deg) is blocked at once.
+                            return (along >= 0.0).then_some(0.0);
+                        }
+                        (along > 0.0 && perp.abs() <= radius)
+                            .then(|| (along - (radius * radius - perp * perp).sqrt()).max(0.0))
+                    })
+                    .fold(range, f64::min)
+            };
+            assert!(
+                (fs.free[k] - expected).abs() < 1e-9,
+                "bin {k}: {} against {expected}",
+                fs.free[k]
+            );
+        }
     }
 
     #[test]

@@ -89,36 +89,46 @@ impl FreeSpace {
         let (sin_step, cos_step) = bin_width.sin_cos();
         for p in points {
             let d = [p[0] - origin[0], p[1] - origin[1]];
-            let dist = d[0].hypot(d[1]);
-            if dist > range + radius {
+            // Per point, only cheap arithmetic besides one atan2 and one
+            // sin_cos: at 1081 points a cycle, this part was most of a
+            // planner cycle.
+            let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            // Also skips a non-finite point.
+            if !(dist <= range + radius) {
                 continue;
             }
             let angle = d[1].atan2(d[0]);
-            // Inside the disc already: every heading towards it is blocked.
-            let half = if dist <= radius {
-                PI / 2.0
+            // The headings within `half` of the point's bearing meet its
+            // disc; inside the disc already, every heading towards it.
+            let (cos_half, reach_angle) = if dist <= radius {
+                (0.0, PI / 2.0)
             } else {
-                (radius / dist).asin()
+                let sin_half = radius / dist;
+                let cos_half = (1.0 - sin_half * sin_half).sqrt();
+                // tan(half) >= half: a bin or two more for near points,
+                // never fewer.
+                (cos_half, (sin_half / cos_half).min(PI / 2.0))
             };
-            let reach = (half / bin_width).ceil() as isize + 1;
-            let centre = self.bin(angle) as isize;
-            // Bin j's heading relative to the point, without wrapping in
-            // the inner loop (|delta| stays well below pi). Its cosine and
-            // sine by rotating one bin at a time: two multiply-adds per bin
-            // instead of two transcendental calls (this loop was 70 % of a
-            // planner cycle).
-            let offset = wrap(self.heading(centre as usize) - angle);
+            let reach = (reach_angle / bin_width).ceil() as isize + 1;
+            // atan2 is within [-pi, pi]: no wrapping for the bin, its
+            // heading or the offset between them (|offset| <= one bin).
+            let centre = (((angle + PI) / bin_width) as usize).min(n - 1);
+            let offset = -PI + (centre as f64 + 0.5) * bin_width - angle;
+            // Bin j's heading relative to the point: its cosine and sine by
+            // rotating one bin at a time, two multiply-adds per bin instead
+            // of two transcendental calls.
             let (mut sin_d, mut cos_d) = (offset - reach as f64 * bin_width).sin_cos();
-            let cos_half = half.cos();
-            for j in -reach..=reach {
+            let mut k = (centre as isize - reach).rem_euclid(n as isize) as usize;
+            for _ in -reach..=reach {
                 let (sin_here, cos_here) = (sin_d, cos_d);
                 (sin_d, cos_d) = (
                     sin_here * cos_step + cos_here * sin_step,
                     cos_here * cos_step - sin_here * sin_step,
                 );
-                let k = (centre + j).rem_euclid(n as isize) as usize;
+                let here = k;
+                k = if k + 1 == n { 0 } else { k + 1 };
                 // |delta| <= half, for |delta| < pi and half <= pi/2.
-                if !self.known[k] || cos_here < cos_half {
+                if !self.known[here] || cos_here < cos_half {
                     continue;
                 }
                 let hit = if dist <= radius {
@@ -128,8 +138,8 @@ impl FreeSpace {
                     let perp = dist * sin_here;
                     (along - (radius * radius - perp * perp).max(0.0).sqrt()).max(0.0)
                 };
-                if hit < self.free[k] {
-                    self.free[k] = hit;
+                if hit < self.free[here] {
+                    self.free[here] = hit;
                 }
             }
         }

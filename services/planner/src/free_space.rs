@@ -93,8 +93,7 @@ impl FreeSpace {
             // sin_cos: at 1081 points a cycle, this part was most of a
             // planner cycle.
             let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
-            // Also skips a non-finite point.
-            if !(dist <= range + radius) {
+            if dist.is_nan() || dist > range + radius {
                 continue;
             }
             let angle = d[1].atan2(d[0]);

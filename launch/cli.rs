@@ -406,6 +406,12 @@ pub struct WheelsArgs {
     /// Pin the loop to this CPU.
     #[arg(long)]
     pub cpu: Option<usize>,
+    /// Hold /dev/cpu_dma_latency at this many microseconds while running
+    /// (as cyclictest does, at 0): the CPUs stay out of deep idle states,
+    /// so the loop's wake-up does not wait for a halted vCPU. Default: 0
+    /// with --rt-priority, not held without. Costs idle power.
+    #[arg(long, value_name = "US")]
+    pub cpu_dma_latency_us: Option<u32>,
     /// Do not mlockall (by default memory is locked; a failure is logged).
     #[arg(long)]
     pub no_mlock: bool,

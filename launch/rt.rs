@@ -129,6 +129,29 @@ pub fn set_fifo(priority: i32, setup: &mut RtSetup) {
     }
 }
 
+/// Asks the kernel's PM QoS for wake-up latencies of at most `us` while
+/// the returned file is open: with 0, idle CPUs poll instead of halting.
+/// On this VM an idle vCPU's wake-up from a halt put the SCHED_FIFO loop's
+/// p99 lateness at <= 1 ms against cyclictest's 56 us (which holds 0 by
+/// default); held, the loop's p99 was <= 50 us (BENCHMARKS.md).
+pub fn hold_cpu_dma_latency(us: u32, setup: &mut RtSetup) -> Option<std::fs::File> {
+    use std::io::Write;
+    let request = i32::try_from(us).unwrap_or(i32::MAX).to_ne_bytes();
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/cpu_dma_latency")
+        .and_then(|mut f| f.write_all(&request).map(|()| f))
+    {
+        Ok(f) => Some(f),
+        Err(e) => {
+            setup
+                .warnings
+                .push(format!("/dev/cpu_dma_latency {us} us: {e}"));
+            None
+        }
+    }
+}
+
 /// Pins this thread to `cpu`.
 pub fn pin_cpu(cpu: usize, setup: &mut RtSetup) {
     // SAFETY: cpu_set_t is plain data; CPU_SET bounds-checks against its size.

@@ -100,6 +100,9 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     if let Some(priority) = args.rt_priority {
         rt::set_fifo(priority, &mut setup);
     }
+    // Held open for as long as the loop runs.
+    let cpu_dma_latency_us = args.cpu_dma_latency_us.or(args.rt_priority.map(|_| 0));
+    let _pm_qos = cpu_dma_latency_us.and_then(|us| rt::hold_cpu_dma_latency(us, &mut setup));
     for warning in &setup.warnings {
         tracing::warn!("real-time set-up: {warning}");
     }
@@ -108,6 +111,7 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
         lockstep = common.clock == ClockKind::Sim,
         rt_priority = ?args.rt_priority,
         cpu = ?args.cpu,
+        cpu_dma_latency_us = ?cpu_dma_latency_us,
         "wheel loop running"
     );
 

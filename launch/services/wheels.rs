@@ -240,7 +240,7 @@ fn cycle(
     ports.motor.publish(
         MotorCommand {
             valid_until_ns: now.ns() + MOTOR_COMMAND_VALIDITY_NS,
-            command_stamp_ns: latest.command.map_or(0, |c| c.header.stamp_ns),
+            command_stamp_ns: latest.command.as_ref().map_or(0, |c| c.header.stamp_ns),
             left_v: out.voltages.left as f32,
             right_v: out.voltages.right as f32,
             enabled: u8::from(out.enabled),

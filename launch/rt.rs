@@ -152,18 +152,31 @@ pub fn hold_cpu_dma_latency(us: u32, setup: &mut RtSetup) -> Option<std::fs::Fil
     }
 }
 
-/// Pins this thread to `cpu`.
-pub fn pin_cpu(cpu: usize, setup: &mut RtSetup) {
+/// The CPU set holding only `cpu` (the launcher builds it before a fork,
+/// where nothing may allocate).
+pub fn cpu_set(cpu: usize) -> libc::cpu_set_t {
     // SAFETY: cpu_set_t is plain data; CPU_SET bounds-checks against its size.
     unsafe {
         let mut set: libc::cpu_set_t = core::mem::zeroed();
         libc::CPU_SET(cpu, &mut set);
-        if libc::sched_setaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
-            setup.warnings.push(format!(
-                "affinity cpu {cpu}: {}",
-                std::io::Error::last_os_error()
-            ));
-        }
+        set
+    }
+}
+
+/// Pins the calling thread (0) or process to `set`; the OS error if not.
+pub fn set_affinity(set: &libc::cpu_set_t) -> std::io::Result<()> {
+    // SAFETY: plain syscall with a valid set of its declared size; only
+    // async-signal-safe calls, so usable between fork and exec.
+    if unsafe { libc::sched_setaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), set) } != 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    Ok(())
+}
+
+/// Pins this thread to `cpu`.
+pub fn pin_cpu(cpu: usize, setup: &mut RtSetup) {
+    if let Err(e) = set_affinity(&cpu_set(cpu)) {
+        setup.warnings.push(format!("affinity cpu {cpu}: {e}"));
     }
 }
 

@@ -25,15 +25,7 @@ pub fn spawn(spec: &ServiceSpec, domain: &str, clock: &str) -> std::io::Result<C
         .env_remove("AGV_CLOCK")
         .stdin(Stdio::null());
     // Built before the fork: nothing between fork and exec may allocate.
-    let cpus = spec.cpu.map(|cpu| {
-        // SAFETY: cpu_set_t is plain data; CPU_SET bounds-checks against
-        // its size (the launch file's cpu is checked against the machine).
-        unsafe {
-            let mut set: libc::cpu_set_t = core::mem::zeroed();
-            libc::CPU_SET(cpu, &mut set);
-            set
-        }
-    });
+    let cpus = spec.cpu.map(crate::rt::cpu_set);
     // SAFETY: only async-signal-safe calls between fork and exec.
     unsafe {
         cmd.pre_exec(move || {
@@ -43,12 +35,10 @@ pub fn spawn(spec: &ServiceSpec, domain: &str, clock: &str) -> std::io::Result<C
             if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
                 return Err(std::io::Error::last_os_error());
             }
-            if let Some(set) = &cpus
-                && libc::sched_setaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), set) != 0
-            {
-                return Err(std::io::Error::last_os_error());
+            match &cpus {
+                Some(set) => crate::rt::set_affinity(set),
+                None => Ok(()),
             }
-            Ok(())
         });
     }
     cmd.spawn()

@@ -1,11 +1,12 @@
 //! Command-line definitions. Validation that needs no system call happens
 //! here (clap); names and files are checked by the commands themselves.
+pub use crate::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::time::Duration;
 
 /// Topics, for the help texts (a test keeps this in step with the registry).
 pub const TOPICS_HELP: &str = "Topics: scan/front, pose/nav, pose/fused, pose/true, tracks, goal, drive/command, \
-wheels/state, motor/command, motor/feedback, heartbeat, launcher/state, clock";
+wheels/state, motor/command, motor/feedback, heartbeat, launcher/state, safety/stop, clock";
 
 const EXAMPLES: &str = "\
 Examples:
@@ -87,6 +88,11 @@ pub enum Command {
     Goal(GoalArgs),
     /// Publish drive commands (speed, heading) at a rate: jog the vehicle.
     Drive(DriveArgs),
+    /// The operator's emergency stop: latched in the wheel loop (it holds
+    /// against every drive command) until `agv release`.
+    Stop(StopArgs),
+    /// Release the operator's emergency stop.
+    Release(StopArgs),
     /// Record the domain's topics into an MCAP file (Foxglove opens it).
     Record(crate::record::RecordArgs),
     /// Serve the domain's topics live to Foxglove (WebSocket protocol).
@@ -136,10 +142,10 @@ pub struct ProfileArgs {
     #[arg(long, value_name = "FILE")]
     pub params: Option<std::path::PathBuf>,
     /// Servo weight on the integral of the speed error.
-    #[arg(long, default_value_t = 100.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 100.0, value_parser = number_in(1e-6, 1e9))]
     pub q_integral: f64,
     /// Servo weight on the voltage.
-    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 1.0, value_parser = number_in(1e-6, 1e9))]
     pub r_voltage: f64,
 }
 
@@ -212,10 +218,10 @@ pub struct GoalArgs {
     #[arg(allow_hyphen_values = true)]
     pub y: f64,
     /// Reached within this distance, m.
-    #[arg(long, default_value_t = 0.25, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 0.25, value_parser = number_in(0.01, 100.0))]
     pub tolerance: f64,
     /// How long to wait for a planner to listen.
-    #[arg(long, default_value = "5s", value_parser = parse_duration)]
+    #[arg(long, default_value = "5s", value_parser = duration_in(0.0, 3600.0))]
     pub wait: Duration,
 }
 
@@ -273,13 +279,13 @@ pub struct Nav200EmulatorArgs {
     #[arg(long, value_parser = parse_points, allow_hyphen_values = true)]
     pub reflectors: Option<Vec<(f64, f64)>>,
     /// 1-sigma bearing noise, degrees.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = number_in(0.0, 10.0))]
     pub bearing_noise_deg: f64,
     /// Noise seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Fault injection: junk bytes before every n-th reply.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub garbage_every: Option<u64>,
 }
 
@@ -313,7 +319,7 @@ pub struct Lms151Args {
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true, default_value = "0.45,0,0")]
     pub mount: (f64, f64, f64),
     /// Returns beyond this are marked beyond-range, m.
-    #[arg(long, default_value_t = 20.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 20.0, value_parser = number_in(0.1, 80.0))]
     pub range_max: f64,
 }
 
@@ -324,10 +330,10 @@ pub struct Lms151EmulatorArgs {
     #[arg(long, default_value = "127.0.0.1:2111")]
     pub listen: String,
     /// Every beam sees a return at this range, m.
-    #[arg(long, default_value_t = 10.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 10.0, value_parser = number_in(0.01, 80.0))]
     pub uniform_range: f64,
     /// Fault injection: junk bytes and a cut-short frame before every n-th scan.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub garbage_every: Option<u64>,
 }
 
@@ -335,10 +341,10 @@ pub struct Lms151EmulatorArgs {
 #[derive(Debug, Clone, Args)]
 pub struct SimClockArgs {
     /// Simulated seconds per wall second.
-    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 1.0, value_parser = number_in(MIN_TIME_SCALE, MAX_TIME_SCALE))]
     pub time_scale: f64,
     /// Simulated time per tick, e.g. 1ms.
-    #[arg(long, default_value = "1ms", value_parser = parse_duration)]
+    #[arg(long, default_value = "1ms", value_parser = duration_in(1e-6, 1.0))]
     pub tick: Duration,
 }
 
@@ -346,7 +352,7 @@ pub struct SimClockArgs {
 #[derive(Debug, Clone, Args)]
 pub struct ScanPatternArgs {
     /// Scans per second.
-    #[arg(long, default_value_t = 25.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 25.0, value_parser = number_in(0.1, 1000.0))]
     pub rate_hz: f64,
     /// Stop after this many scans (default: until SIGINT/SIGTERM).
     #[arg(long)]
@@ -356,7 +362,7 @@ pub struct ScanPatternArgs {
     pub serial: u32,
     /// Instead of the pattern, every beam a valid return at this range, m
     /// (an object that close all around; for protective-field checks).
-    #[arg(long, value_parser = positive_f64)]
+    #[arg(long, value_parser = number_in(0.01, 80.0))]
     pub uniform_range: Option<f64>,
 }
 
@@ -382,7 +388,7 @@ pub struct LaunchArgs {
     pub scenario: Option<std::path::PathBuf>,
     /// Simulated seconds per wall second (fills `{time_scale}`; default:
     /// the file's `launch.time_scale`).
-    #[arg(long, value_parser = positive_f64)]
+    #[arg(long, value_parser = number_in(MIN_TIME_SCALE, MAX_TIME_SCALE))]
     pub time_scale: Option<f64>,
     /// Where the world writes the run report (fills `{report}`).
     #[arg(long, value_name = "FILE", default_value = "agv-report.json")]
@@ -418,6 +424,15 @@ pub struct WheelsArgs {
     /// Do not watch the raw scan (bench tests without a scanner only).
     #[arg(long)]
     pub no_protective_field: bool,
+    /// A drive command stays valid at most this long after it arrived,
+    /// whatever its own valid-until says (10ms to 2s).
+    #[arg(long, default_value = "500ms", value_parser = command_validity_cap)]
+    pub max_command_validity: Duration,
+    /// Run even when SCHED_FIFO, mlockall, the CPU pinning or the
+    /// cpu_dma_latency hold cannot be had (simulation, development); by
+    /// default that is an error (exit 2).
+    #[arg(long)]
+    pub allow_degraded_rt: bool,
     /// Initial pose before the first NAV fix: X,Y,HEADING_DEG.
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     pub start: Option<(f64, f64, f64)>,
@@ -431,20 +446,20 @@ pub struct PlantArgs {
     pub params: Option<std::path::PathBuf>,
     /// With `--clock sim`: simulated seconds per wall second (the plant
     /// owns simulated time and steps in lock-step with the wheel loop).
-    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 1.0, value_parser = number_in(MIN_TIME_SCALE, MAX_TIME_SCALE))]
     pub time_scale: f64,
     /// Start pose: X,Y,HEADING_DEG.
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true, default_value = "0,0,0")]
     pub start: (f64, f64, f64),
     /// With `--clock sim`: how long (wall) a step waits for the wheel
     /// loop's command before applying 0 V and moving on.
-    #[arg(long, default_value = "5ms", value_parser = parse_duration)]
+    #[arg(long, default_value = "5ms", value_parser = duration_in(0.0, 1.0))]
     pub lockstep_budget: Duration,
     /// With `--clock sim`: before simulated time runs 10 ms past a scan,
     /// wait up to this long (wall) for the planner's drive command answering
     /// it, so a loaded machine slows the simulation down rather than the
     /// planner falling behind it; 0 = do not wait.
-    #[arg(long, default_value = "0ms", value_parser = parse_duration)]
+    #[arg(long, default_value = "0ms", value_parser = duration_in(0.0, 10.0))]
     pub pace_planner: Duration,
 }
 
@@ -458,10 +473,10 @@ pub struct DriveArgs {
     #[arg(allow_hyphen_values = true)]
     pub heading_deg: f64,
     /// Commands per second.
-    #[arg(long, default_value_t = 25.0, value_parser = positive_f64)]
+    #[arg(long, default_value_t = 25.0, value_parser = number_in(0.1, 1000.0))]
     pub rate_hz: f64,
     /// Each command's validity (the wheel loop stops when it passes).
-    #[arg(long, default_value = "100ms", value_parser = parse_duration)]
+    #[arg(long, default_value = "100ms", value_parser = duration_in(0.001, 10.0))]
     pub valid_for: Duration,
     /// Stop sending after this long (default: until SIGINT).
     #[arg(long, value_parser = parse_duration)]
@@ -471,6 +486,17 @@ pub struct DriveArgs {
     pub mode: DriveModeArg,
 }
 
+/// `agv stop`, `agv release`.
+#[derive(Debug, Clone, Args)]
+#[command(
+    after_help = "Exit codes: 0 the wheel loop confirmed it, 1 bad usage, 2 no wheel loop confirmed it in time (a stop stays on record: a wheel loop starting later starts stopped)."
+)]
+pub struct StopArgs {
+    /// How long to wait for the wheel loop's confirmation (up to 60s).
+    #[arg(long, default_value = "2s", value_parser = bounded_duration::<60_000>)]
+    pub wait: Duration,
+}
+
 /// `--mode` of `agv drive`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum DriveModeArg {
@@ -478,7 +504,7 @@ pub enum DriveModeArg {
     Drive,
     /// Controlled stop.
     Stop,
-    /// Emergency stop.
+    /// Emergency stop: the operator's latched stop, as `agv stop`.
     Emergency,
 }
 
@@ -520,7 +546,7 @@ pub struct EchoArgs {
     /// Topic name (see `agv topics`), e.g. scan/front.
     pub topic: String,
     /// Exit after this many samples.
-    #[arg(long, short = 'n')]
+    #[arg(long, short = 'n', value_parser = clap::value_parser!(u64).range(1..))]
     pub count: Option<u64>,
     /// One JSON object per sample per line, every field, full arrays.
     #[arg(long)]
@@ -555,14 +581,50 @@ pub struct CleanArgs {
     pub force: bool,
 }
 
-fn positive_f64(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("{text:?} is not a positive number")),
+/// A number from `lo` to `hi` (inclusive): every rate, scale and size on the
+/// command line has a range, so 1e300 or 1e-300 is an error naming the
+/// input rather than an overflow later.
+pub fn number_in(
+    lo: f64,
+    hi: f64,
+) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync + 'static {
+    move |text: &str| match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && (lo..=hi).contains(&v) => Ok(v),
+        _ => Err(format!("{text:?} is not a number from {lo} to {hi}")),
     }
 }
 
-/// Parses `250ms`, `5s`, `2m` or plain seconds (`1.5`).
+/// A duration (as [`parse_duration`]) from `lo_s` to `hi_s` seconds.
+pub fn duration_in(
+    lo_s: f64,
+    hi_s: f64,
+) -> impl Fn(&str) -> Result<Duration, String> + Clone + Send + Sync + 'static {
+    move |text: &str| {
+        let d = parse_duration(text)?;
+        if (lo_s..=hi_s).contains(&d.as_secs_f64()) {
+            Ok(d)
+        } else {
+            Err(format!("{text:?} is not a duration from {lo_s} s to {hi_s} s"))
+        }
+    }
+}
+
+/// A duration (as [`parse_duration`]) of at most `MAX_MS` milliseconds.
+pub fn bounded_duration<const MAX_MS: u64>(text: &str) -> Result<Duration, String> {
+    duration_in(0.0, MAX_MS as f64 / 1000.0)(text)
+}
+
+/// The range of `--max-command-validity`.
+fn command_validity_cap(text: &str) -> Result<Duration, String> {
+    duration_in(0.01, 2.0)(text)
+}
+
+/// Longest duration anything takes on the command line, s (about 115
+/// days): longer ones are typos, and would overflow the clock arithmetic.
+pub const MAX_DURATION_S: f64 = 1e7;
+
+/// Parses `250ms`, `5s`, `2m` or plain seconds (`1.5`), at most
+/// [`MAX_DURATION_S`].
 pub fn parse_duration(text: &str) -> Result<Duration, String> {
     let (number, scale) = if let Some(n) = text.strip_suffix("ms") {
         (n, 1e-3)
@@ -574,8 +636,12 @@ pub fn parse_duration(text: &str) -> Result<Duration, String> {
         (text, 1.0)
     };
     match number.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(Duration::from_secs_f64(v * scale)),
-        _ => Err(format!("{text:?} is not a duration (e.g. 250ms, 5s, 2m)")),
+        Ok(v) if v.is_finite() && v >= 0.0 && v * scale <= MAX_DURATION_S => {
+            Ok(Duration::from_secs_f64(v * scale))
+        }
+        _ => Err(format!(
+            "{text:?} is not a duration from 0 to {MAX_DURATION_S} s (e.g. 250ms, 5s, 2m)"
+        )),
     }
 }
 
@@ -591,6 +657,10 @@ mod tests {
         assert_eq!(parse_duration("1.5"), Ok(Duration::from_millis(1500)));
         assert!(parse_duration("-1s").is_err());
         assert!(parse_duration("soon").is_err());
+        assert!(parse_duration("1e300s").is_err(), "no overflow panic");
+        assert!(duration_in(0.001, 10.0)("3600s").is_err());
+        assert!(number_in(0.1, 1000.0)("1e-300").is_err());
+        assert!(number_in(0.1, 1000.0)("NaN").is_err());
     }
 
     #[test]

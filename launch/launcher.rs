@@ -21,10 +21,11 @@ use crate::mission::{End, MissionWatch};
 use crate::sd_notify::Notifier;
 use crate::spawn::{signal_group, spawn};
 use crate::supervise::{Decision, RestartTracker, Stopped};
-use agv_shared::clock::{Clock, MonotonicClock, Stamp};
+use agv_shared::clock::{Clock, MonotonicClock};
 use agv_shared::domain::Domain;
 use agv_shared::msg::{
-    DriveCommand, DriveMode, Heartbeat, LauncherState, SUPERVISED_CAPACITY, SupervisedPhase,
+    Heartbeat, LauncherState, SUPERVISED_CAPACITY, StopAction, StopRequest, StopSource,
+    SupervisedPhase,
 };
 use agv_shared::topics;
 use agv_shared::transport::{Publisher, Subscriber, cleanup_dead_nodes};
@@ -76,6 +77,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         Some(p) => Some(agv_sim::Scenario::load(std::path::Path::new(p)).map_err(exit::config)?),
         None => None,
     };
+    let domain = Domain::new(&common.domain).map_err(exit::config)?;
     let placeholders = Placeholders {
         scenario: scenario_path.clone(),
         time_scale: Some(args.time_scale.unwrap_or(loaded.time_scale)),
@@ -83,6 +85,10 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             .as_ref()
             .map(|s| (s.start[0], s.start[1], s.start_heading_rad.to_degrees())),
         report: Some(args.report.display().to_string()),
+        // Device endpoints of this domain alone: two systems on one host
+        // never meet on a port or a link, and no other user can squat them.
+        lms_port: Some(free_loopback_port().map_err(exit::runtime)?),
+        nav_link: Some(domain.run_dir().join("nav200").display().to_string()),
     };
     let mut spec = loaded
         .expand(&args.file, &placeholders)
@@ -90,7 +96,11 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     if let Some(output) = &args.record {
         spec = spec.with_recorder(output, scenario_path.as_deref());
     }
-    let domain = Domain::new(&common.domain).map_err(exit::config)?;
+    crate::launchcheck::check(&spec, &args.file, domain.name()).map_err(exit::config)?;
+    // One launcher per domain: a second one would start a second system on
+    // the same topics, and its end-of-run clean would pull the first one's
+    // shared memory away.
+    let _lock = crate::launchlock::LaunchLock::take(&domain).map_err(exit::config)?;
     let node = domain.node("launcher").map_err(exit::runtime)?;
     // A simulated mission ends on its own; a vehicle runs until stopped.
     let mut mission = match &scenario {
@@ -103,7 +113,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     let mut systemd = Notifier::from_env();
     let mut next_status = Instant::now();
     let heartbeats = Subscriber::polling(&node, &topics::HEARTBEAT).map_err(exit::runtime)?;
-    let mut stop = Publisher::new(&node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
+    let mut stop = Publisher::new(&node, &topics::STOP_REQUEST).map_err(exit::runtime)?;
     let wheels = Subscriber::polling(&node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
     let mut own_beat =
         agv_shared::heartbeat::HeartbeatSender::new(&node, "launcher").map_err(exit::runtime)?;
@@ -304,6 +314,9 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         }
     }
 
+    // The vehicle first: latched in the wheel loop from its next cycle on;
+    // no drive command (a planner still running, a jog tool) undoes it.
+    latch_shutdown(&mut stop);
     systemd.stopping(
         match (&escalated, ended) {
             (Some(name), _) => format!("stopping: {name} exceeded its restart limit"),
@@ -321,9 +334,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     drop(wheels);
     drop(stop);
     drop(node);
-    if let Err(e) = domain.clean(true) {
-        tracing::warn!("cleaning the domain: {e}");
-    }
+    clean_up(&domain);
     if let Some(name) = escalated {
         return Err(Failure::Runtime(anyhow::anyhow!(
             "{name} exceeded its restart limit; the system was stopped"
@@ -337,6 +348,33 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     match ended {
         None => Ok(()),
         Some(end) => mission_outcome(end, &args.report),
+    }
+}
+
+/// A loopback TCP port free now, for the emulated LMS-151 (the world
+/// binds it a moment later; another process taking it in between makes
+/// the world fail to start, loudly).
+fn free_loopback_port() -> anyhow::Result<u16> {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0")
+        .map_err(|e| anyhow::anyhow!("finding a free loopback port: {e}"))?;
+    Ok(listener.local_addr()?.port())
+}
+
+/// Removes the domain's shared memory, unless a live process still uses
+/// it (an `agv record` or `agv echo` started by hand): then only what dead
+/// processes left.
+fn clean_up(domain: &Domain) {
+    match domain.clean(false) {
+        Ok(_) => {}
+        Err(agv_shared::domain::DomainError::InUse { pids, .. }) => {
+            let cleaned = cleanup_dead_nodes(domain);
+            tracing::info!(
+                ?pids,
+                dead_nodes_cleaned = cleaned.cleaned,
+                "the domain is still in use: left its shared memory to them"
+            );
+        }
+        Err(e) => tracing::warn!("cleaning the domain: {e}"),
     }
 }
 
@@ -448,25 +486,30 @@ fn handle_stop(
     }
 }
 
+/// Asks the wheel loop to latch its shutdown stop.
+fn latch_shutdown(stop: &mut Publisher<StopRequest>) {
+    let _ = stop.publish(
+        StopRequest {
+            requester_pid: std::process::id(),
+            action: StopAction::Latch.into(),
+            source: StopSource::Shutdown.into(),
+            ..StopRequest::default()
+        },
+        MonotonicClock.now(),
+    );
+}
+
 fn shutdown(
     services: &mut [Supervised],
-    stop: &mut Publisher<DriveCommand>,
+    stop: &mut Publisher<StopRequest>,
     wheels: &Subscriber<agv_shared::msg::WheelState>,
     timeout: Duration,
 ) {
-    // 1. The vehicle first: command a stop and wait for standstill, bounded.
+    // 1. The vehicle first: the stop is latched (again, in case the wheel
+    // loop missed it) until standstill, bounded.
     let deadline = Instant::now() + timeout;
     while Instant::now() < deadline {
-        let now = MonotonicClock.now();
-        let _ = stop.publish(
-            DriveCommand {
-                valid_until_ns: now.after(Duration::from_millis(200)).ns(),
-                mode: DriveMode::Stop.into(),
-                origin: agv_shared::msg::CommandOrigin::Stop.into(),
-                ..DriveCommand::default()
-            },
-            Stamp(now.ns()),
-        );
+        latch_shutdown(stop);
         let still = wheels
             .poll_latest()
             .ok()

@@ -74,6 +74,19 @@ struct RawService {
     cpu: Option<usize>,
 }
 
+/// Simulated seconds per wall second, least and most: below, a mission
+/// never ends; above, this kind of machine cannot keep the planner in step
+/// with the wheel loop anyway.
+pub const MIN_TIME_SCALE: f64 = 0.01;
+/// See [`MIN_TIME_SCALE`].
+pub const MAX_TIME_SCALE: f64 = 100.0;
+/// Longest back-off, heartbeat timeout or shutdown timeout, ms (10 min).
+const MAX_TIMEOUT_MS: u64 = 600_000;
+/// Longest restart window, s (a day).
+const MAX_RESTART_WINDOW_S: f64 = 86_400.0;
+/// Most restarts in a window.
+const MAX_RESTARTS: usize = 10_000;
+
 /// CPUs online on this machine.
 fn online_cpus() -> usize {
     // SAFETY: plain libc query.
@@ -167,10 +180,24 @@ impl LaunchSpec {
                 format!("{:?} is not \"wall\" or \"sim\"", raw.launch.clock),
             ));
         }
-        if !(raw.launch.time_scale.is_finite() && raw.launch.time_scale > 0.0) {
+        if !(raw.launch.time_scale.is_finite()
+            && (MIN_TIME_SCALE..=MAX_TIME_SCALE).contains(&raw.launch.time_scale))
+        {
             return Err(fail(
                 "launch.time_scale".into(),
-                format!("must be positive, got {}", raw.launch.time_scale),
+                format!(
+                    "must be within {MIN_TIME_SCALE} to {MAX_TIME_SCALE}, got {}",
+                    raw.launch.time_scale
+                ),
+            ));
+        }
+        if !(100..=MAX_TIMEOUT_MS).contains(&raw.launch.shutdown_timeout_ms) {
+            return Err(fail(
+                "launch.shutdown_timeout_ms".into(),
+                format!(
+                    "must be within 100 to {MAX_TIMEOUT_MS}, got {}",
+                    raw.launch.shutdown_timeout_ms
+                ),
             ));
         }
         if raw.service.is_empty() {
@@ -214,26 +241,39 @@ impl LaunchSpec {
                     ));
                 }
             }
-            if s.backoff_ms == 0 || s.backoff_max_ms < s.backoff_ms {
+            if s.backoff_ms == 0 || s.backoff_max_ms < s.backoff_ms || s.backoff_max_ms > MAX_TIMEOUT_MS
+            {
                 return Err(fail(
                     key("backoff_max_ms"),
                     format!(
-                        "need 0 < backoff_ms ({}) <= backoff_max_ms ({})",
+                        "need 0 < backoff_ms ({}) <= backoff_max_ms ({}) <= {MAX_TIMEOUT_MS}",
                         s.backoff_ms, s.backoff_max_ms
                     ),
                 ));
             }
-            if !(s.restart_window_s.is_finite() && s.restart_window_s > 0.0) {
+            if !(s.restart_window_s.is_finite()
+                && s.restart_window_s > 0.0
+                && s.restart_window_s <= MAX_RESTART_WINDOW_S)
+            {
                 return Err(fail(
                     key("restart_window_s"),
-                    format!("must be positive, got {}", s.restart_window_s),
+                    format!(
+                        "must be positive and at most {MAX_RESTART_WINDOW_S} s, got {}",
+                        s.restart_window_s
+                    ),
                 ));
             }
-            if s.heartbeat_timeout_ms < 100 {
+            if s.max_restarts > MAX_RESTARTS {
+                return Err(fail(
+                    key("max_restarts"),
+                    format!("must be at most {MAX_RESTARTS}, got {}", s.max_restarts),
+                ));
+            }
+            if s.heartbeat_timeout_ms < 100 || s.heartbeat_timeout_ms > MAX_TIMEOUT_MS {
                 return Err(fail(
                     key("heartbeat_timeout_ms"),
                     format!(
-                        "{} ms is shorter than the 100 ms heartbeat period",
+                        "{} ms: must be at least the 100 ms heartbeat period and at most {MAX_TIMEOUT_MS}",
                         s.heartbeat_timeout_ms
                     ),
                 ));
@@ -302,6 +342,11 @@ pub struct Placeholders {
     pub start: Option<(f64, f64, f64)>,
     /// `{report}`: where the run report goes.
     pub report: Option<String>,
+    /// `{lms_port}`: the emulated LMS-151's loopback port, chosen per run.
+    pub lms_port: Option<u16>,
+    /// `{nav_link}`: the emulated NAV-200's pty link, in the domain's run
+    /// directory.
+    pub nav_link: Option<String>,
 }
 
 impl LaunchSpec {
@@ -388,9 +433,14 @@ fn expand_arg(arg: &str, values: &Placeholders) -> Result<String, String> {
                 .map(|(x, y, h)| format!("{x},{y},{h}"))
                 .ok_or_else(missing)?,
             "report" => values.report.clone().ok_or_else(missing)?,
+            "lms_port" => values
+                .lms_port
+                .map(|p| p.to_string())
+                .ok_or_else(missing)?,
+            "nav_link" => values.nav_link.clone().ok_or_else(missing)?,
             other => {
                 return Err(format!(
-                    "unknown placeholder {{{other}}} (known: {{scenario}}, {{time_scale}}, {{start}}, {{report}})"
+                    "unknown placeholder {{{other}}} (known: {{scenario}}, {{time_scale}}, {{start}}, {{report}}, {{lms_port}}, {{nav_link}})"
                 ));
             }
         };
@@ -427,6 +477,8 @@ mod tests {
             time_scale: Some(20.0),
             start: Some((-25.0, 0.0, 0.0)),
             report: None,
+            lms_port: Some(4242),
+            nav_link: None,
         };
         assert_eq!(
             expand_arg("--start={start}", &values).as_deref(),

@@ -14,7 +14,20 @@ use std::process::ExitCode;
 static ALLOCATOR: agv::alloc_count::CountingAllocator = agv::alloc_count::CountingAllocator;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and version go to stdout and succeed; every usage error
+            // is exit 1 (clap's own default is 2, which agv keeps for
+            // runtime faults).
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
     init_logging();
     let outcome = match cli.command {
         Command::Run { service } => match service {
@@ -38,6 +51,8 @@ fn main() -> ExitCode {
         Command::Profile(args) => profile::run(&args),
         Command::Drive(args) => drive::run(&cli.common, &args),
         Command::Goal(args) => tools::goal::run(&cli.common, &args),
+        Command::Stop(args) => tools::stop::stop(&cli.common, &args),
+        Command::Release(args) => tools::stop::release(&cli.common, &args),
         Command::Launch(args) => agv::launcher::run(&cli.common, &args),
         Command::Status(args) => tools::status::run(&cli.common, &args),
         Command::Scenario { file } => tools::scenario::run(&file),

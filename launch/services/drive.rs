@@ -17,6 +17,16 @@ pub fn run(common: &Common, args: &DriveArgs) -> Outcome {
             "speed and heading must be finite numbers"
         )));
     }
+    if args.mode == DriveModeArg::Emergency {
+        // An emergency stop must get through and must hold: it is the
+        // operator's latched stop, not one more drive command.
+        return crate::tools::stop::stop(
+            common,
+            &crate::cli::StopArgs {
+                wait: Duration::from_secs(2),
+            },
+        );
+    }
     let ctx = Context::open(common, "agv-drive")?;
     let mut commands = Publisher::new(&ctx.node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
     let mode = match args.mode {

@@ -7,6 +7,7 @@ pub mod nav200_emulator;
 pub mod pace;
 pub mod planner;
 pub mod plant;
+pub mod pty_link;
 pub mod scan_pattern;
 pub mod sim_clock;
 pub mod tracker;

@@ -36,16 +36,8 @@ pub fn run(common: &Common, args: &Nav200EmulatorArgs) -> Outcome {
     let mut pty = Pty::open()
         .context("opening a pseudo-terminal")
         .map_err(exit::runtime)?;
-    let _ = std::fs::remove_file(&args.link);
-    std::os::unix::fs::symlink(&pty.slave_path, &args.link)
-        .with_context(|| {
-            format!(
-                "linking {} to {}",
-                args.link.display(),
-                pty.slave_path.display()
-            )
-        })
-        .map_err(exit::config)?;
+    let link =
+        super::pty_link::PtyLink::create(&args.link, &pty.slave_path).map_err(exit::config)?;
     println!(
         "nav200 emulator on {} (linked from {})",
         pty.slave_path.display(),
@@ -79,6 +71,6 @@ pub fn run(common: &Common, args: &Nav200EmulatorArgs) -> Outcome {
         },
     )
     .map_err(exit::runtime)?;
-    let _ = std::fs::remove_file(&args.link);
+    drop(link);
     Ok(())
 }

@@ -43,6 +43,7 @@ struct Ports {
     feedback: Subscriber<MotorFeedback>,
     scans: Subscriber<ScanFrame>,
     nav: Subscriber<NavPose>,
+    stops: Subscriber<StopRequest>,
 }
 
 /// The loop's latest inputs, kept across cycles (copied on arrival only).
@@ -62,12 +63,19 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     };
     let config = LoopConfig {
         protective_field: !args.no_protective_field,
+        max_command_validity_ns: args.max_command_validity.as_nanos() as u64,
         ..LoopConfig::default()
     };
     let mut controller = WheelController::new(&params, config).map_err(exit::config)?;
     // Lock-step in simulation: the loop sleeps until the plant's next tick.
     let ctx = Context::open_waking_on_clock(common, "wheels")?;
     let mut ports = open_ports(&ctx).map_err(exit::runtime)?;
+    // A restarted loop keeps an operator's emergency stop: `agv stop`
+    // leaves it on record until `agv release`.
+    if let Some(record) = crate::tools::stop::latched(&ctx.domain) {
+        tracing::warn!("operator stop latched ({record}): stopped until `agv release`");
+        controller.latch_operator_stop();
+    }
     // A restarted loop must not believe it is back at the start: the
     // newest NAV fix (the topic keeps one) wins over `--start` when fresh.
     let now = ctx.clock.now();
@@ -105,6 +113,12 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     let _pm_qos = cpu_dma_latency_us.and_then(|us| rt::hold_cpu_dma_latency(us, &mut setup));
     for warning in &setup.warnings {
         tracing::warn!("real-time set-up: {warning}");
+    }
+    if !setup.warnings.is_empty() && !args.allow_degraded_rt {
+        return Err(exit::runtime(anyhow::anyhow!(
+            "real-time set-up failed ({}); run with the privileges it needs (CAP_SYS_NICE, CAP_IPC_LOCK) or pass --allow-degraded-rt",
+            setup.warnings.join("; ")
+        )));
     }
     tracing::info!(
         domain = ctx.domain.name(),
@@ -209,6 +223,7 @@ fn open_ports(ctx: &Context) -> Result<Ports, TransportError> {
         feedback: Subscriber::polling(node, &topics::MOTOR_FEEDBACK)?,
         scans: Subscriber::polling(node, &topics::SCAN_FRONT)?,
         nav: Subscriber::polling(node, &topics::POSE_NAV)?,
+        stops: Subscriber::polling(node, &topics::STOP_REQUEST)?,
     })
 }
 
@@ -220,6 +235,8 @@ fn cycle(
     now: Stamp,
     clock_stalled: bool,
 ) -> Result<Output, TransportError> {
+    // Latches before commands: a stop asked for in this cycle holds in it.
+    ports.stops.drain(|r| controller.on_stop_request(r))?;
     ports.commands.drain(|c| latest.command = Some(*c))?;
     ports.feedback.drain(|f| latest.feedback = Some(*f))?;
     ports.scans.drain(|s| latest.scan = Some(*s))?;
@@ -274,6 +291,7 @@ fn publish_state(
             omega_radps: out.omega as f32,
             stop_reason: out.stop_reason.unwrap_or(StopReason::None).into(),
             motors_enabled: u8::from(out.enabled),
+            latches: out.latches,
             ..WheelState::default()
         },
         now,

@@ -76,9 +76,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let mut pty = Pty::open()
         .context("opening a pseudo-terminal")
         .map_err(exit::runtime)?;
-    let _ = std::fs::remove_file(&args.nav_link);
-    std::os::unix::fs::symlink(&pty.slave_path, &args.nav_link)
-        .with_context(|| format!("linking {}", args.nav_link.display()))
+    let link = super::pty_link::PtyLink::create(&args.nav_link, &pty.slave_path)
         .map_err(exit::config)?;
     let ctx = Context::open(common, "world")?;
     let truth = Subscriber::new(&ctx.node, &topics::POSE_TRUE).map_err(exit::runtime)?;
@@ -215,7 +213,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     write_report(args, &r)?;
     let lms_result = lms.join();
     let nav_result = nav.join();
-    let _ = std::fs::remove_file(&args.nav_link);
+    drop(link);
     for (name, result) in [
         ("LMS-151", lms_result.map(|r| r.map(|_| ()))),
         ("NAV-200", nav_result.map(|r| r.map(|_| ()))),

@@ -6,6 +6,7 @@ pub mod hz;
 pub mod scenario;
 pub mod sim;
 pub mod status;
+pub mod stop;
 pub mod topics;
 
 use crate::exit::{self, Failure};

@@ -64,6 +64,14 @@ pub enum DomainError {
         /// Why.
         source: std::io::Error,
     },
+    /// The domain's directory is not this user's alone.
+    #[error("refusing domain directory {path}: it {why}; remove it or choose another --domain")]
+    Unsafe {
+        /// The directory.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
     /// Live processes still use the domain.
     #[error(
         "domain {domain} is in use by {alive} live node(s) (pids {pids:?}); stop them or use --force"
@@ -230,6 +238,33 @@ impl Domain {
         }
     }
 
+    /// agv's own files in the domain (the operator-stop record, the
+    /// launcher's lock, the NAV-200 link), beside iceoryx2's.
+    pub fn run_dir(&self) -> PathBuf {
+        self.root.join("run")
+    }
+
+    /// Creates [`Domain::run_dir`], owner-only, if it is missing.
+    pub fn ensure_run_dir(&self) -> Result<(), DomainError> {
+        self.ensure_root()?;
+        let dir = self.run_dir();
+        std::fs::DirBuilder::new()
+            .mode(0o700)
+            .create(&dir)
+            .or_else(|e| {
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    Ok(())
+                } else {
+                    Err(e)
+                }
+            })
+            .map_err(|source| DomainError::CreateDir {
+                path: dir.clone(),
+                source,
+            })?;
+        check_private_dir(&dir)
+    }
+
     /// Creates the root directory, owner-only, if it is missing.
     pub fn ensure_root(&self) -> Result<(), DomainError> {
         std::fs::DirBuilder::new()
@@ -239,7 +274,8 @@ impl Domain {
             .map_err(|source| DomainError::CreateDir {
                 path: self.root.clone(),
                 source,
-            })
+            })?;
+        check_private_dir(&self.root)
     }
 
     /// Everything this domain has on the file system: shared-memory objects
@@ -307,6 +343,41 @@ impl Domain {
             }
         }
         Ok(report)
+    }
+}
+
+/// Refuses a directory another user owns, one others may write or read,
+/// or a link where a directory should be: someone else could read or
+/// tamper with the domain's samples.
+fn check_private_dir(dir: &Path) -> Result<(), DomainError> {
+    use std::os::unix::fs::MetadataExt;
+    let meta = std::fs::symlink_metadata(dir).map_err(|source| DomainError::CreateDir {
+        path: dir.to_owned(),
+        source,
+    })?;
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let uid = unsafe { libc::geteuid() };
+    // Group or world write is what lets another user plant or remove files;
+    // read and search bits only show names (the files are owner-only).
+    let open_to_others = !cfg!(feature = "world-accessible-shm") && meta.mode() & 0o022 != 0;
+    let why = if !meta.is_dir() {
+        Some("is not a directory (a link or a file)".to_owned())
+    } else if meta.uid() != uid {
+        Some(format!("is owned by uid {}, not by this user (uid {uid})", meta.uid()))
+    } else if open_to_others {
+        Some(format!(
+            "has mode {:o}: other users may write to it",
+            meta.mode() & 0o777
+        ))
+    } else {
+        None
+    };
+    match why {
+        Some(why) => Err(DomainError::Unsafe {
+            path: dir.to_owned(),
+            why,
+        }),
+        None => Ok(()),
     }
 }
 

@@ -124,6 +124,20 @@ pub const LAUNCHER_STATE: Topic<LauncherState> = Topic::new(
         ..SENSOR
     },
 );
+/// Latched stops: the operator's emergency stop and release, the
+/// launcher's shutdown. Its own topic with many publisher slots, so that an
+/// operator's stop always gets through however many commanders are up; the
+/// wheel loop polls it every cycle.
+pub const STOP_REQUEST: Topic<StopRequest> = Topic::new(
+    "safety/stop",
+    Qos {
+        history: 1,
+        subscriber_buffer: 8,
+        max_publishers: 16,
+        max_subscribers: 8,
+        notify: false,
+    },
+);
 /// Simulated time.
 pub const CLOCK: Topic<ClockTick> = Topic::new(
     "clock",
@@ -173,6 +187,7 @@ all_topics!(
     MOTOR_FEEDBACK,
     HEARTBEAT,
     LAUNCHER_STATE,
+    STOP_REQUEST,
     CLOCK,
 );
 

@@ -6,6 +6,7 @@
 pub mod judge;
 pub mod raycast;
 pub mod scenario;
+pub mod scenario_check;
 pub mod sensors;
 pub mod tracking;
 

@@ -2,9 +2,40 @@
 //! misspelt key is an error, never a silent default), then validated, so
 //! every error names the file, the key and the reason. The raw serde types
 //! mirror the file; the public types are what the simulators use.
+use crate::scenario_check;
 use agv_shared::params::locate_toml_error;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// Largest coordinate anywhere (positions, bounds, reflectors), m: 10 km
+/// either way from the origin is no hall an AGV drives in.
+const MAX_COORD_M: f64 = 10_000.0;
+/// Largest obstacle size or radius, m (10 km).
+const MAX_SIZE_M: f64 = 10_000.0;
+/// Longest time limit, s: a day.
+const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+/// Fastest anything moves, vehicle or obstacle, m/s: an AGV's 0.5 m/s, a
+/// walking person's 1.5, a forklift's 5 all fit; 1e300 does not.
+const MAX_SPEED_MPS: f64 = 10.0;
+/// Largest goal tolerance, m.
+const MAX_GOAL_TOLERANCE_M: f64 = 10.0;
+/// Largest heading either way, deg: four turns.
+pub const MAX_HEADING_DEG: f64 = 1440.0;
+/// Latest obstacle start_s/stop_s, s: the default stop_s, "never".
+const MAX_OBSTACLE_TIME_S: f64 = 1e9;
+/// Largest 1-sigma range or position noise (LMS-151, NAV-200), m: both
+/// devices are good to a few cm; a metre is already a broken sensor.
+const MAX_NOISE_M: f64 = 1.0;
+/// Largest 1-sigma NAV-200 heading noise, deg.
+const MAX_HEADING_NOISE_DEG: f64 = 10.0;
+/// Largest relative 1-sigma encoder noise: 100 %.
+const MAX_ENCODER_NOISE: f64 = 1.0;
+
+/// A fixed-size array in the file (`[x, y]`, the bounds), read as a list
+/// with its place in the file so that a wrong count is an error naming the
+/// key and the line: serde's `[f64; 2]` silently drops a third item.
+type RawList = Spanned<Vec<f64>>;
 
 /// A scenario that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -25,8 +56,10 @@ struct RawScenario {
     name: Option<String>,
     #[serde(default)]
     description: String,
+    /// Signed, as TOML integers are, so that a negative seed is our error
+    /// naming the key.
     #[serde(default)]
-    seed: u64,
+    seed: i64,
     #[serde(default = "default_time_limit")]
     time_limit_s: f64,
     agv: Option<RawAgv>,
@@ -34,8 +67,8 @@ struct RawScenario {
     sensors: RawSensors,
     #[serde(default)]
     world: RawWorld,
-    #[serde(default)]
-    reflectors: Vec<RawReflector>,
+    /// `None` (absent: the default ring) is not `Some([])` (an error).
+    reflectors: Option<Vec<RawReflector>>,
     #[serde(default)]
     obstacles: Vec<RawObstacle>,
 }
@@ -47,9 +80,9 @@ fn default_time_limit() -> f64 {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawAgv {
-    start: Option<[f64; 2]>,
+    start: Option<RawList>,
     start_heading_deg: Option<f64>,
-    goal: Option<[f64; 2]>,
+    goal: Option<RawList>,
     #[serde(default = "default_cruise")]
     cruise_speed: f64,
     #[serde(default = "default_max_speed")]
@@ -99,43 +132,37 @@ impl Default for RawSensors {
 /// The sensors block.
 pub type Sensors = RawSensors;
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 struct RawWorld {
-    bounds: [f64; 4],
+    bounds: Option<RawList>,
     walls: bool,
 }
 
-impl Default for RawWorld {
-    fn default() -> Self {
-        Self {
-            bounds: [-40.0, -25.0, 40.0, 25.0],
-            walls: false,
-        }
-    }
-}
+/// The world's bounds when the file gives none.
+const DEFAULT_BOUNDS: [f64; 4] = [-40.0, -25.0, 40.0, 25.0];
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawReflector {
-    at: [f64; 2],
+    at: RawList,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawObstacle {
     shape: String,
-    center: [f64; 2],
-    size: Option<[f64; 2]>,
+    center: RawList,
+    size: Option<RawList>,
     #[serde(default)]
     heading_deg: f64,
     radius: Option<f64>,
-    velocity: Option<[f64; 2]>,
+    velocity: Option<RawList>,
     #[serde(default)]
     start_s: f64,
     #[serde(default = "forever")]
     stop_s: f64,
-    path: Option<Vec<[f64; 2]>>,
+    path: Option<Vec<RawList>>,
     speed: Option<f64>,
     #[serde(default, rename = "loop")]
     looped: bool,
@@ -329,6 +356,9 @@ pub struct Scenario {
     pub walls: bool,
     /// NAV-200 reflectors, m.
     pub reflectors: Vec<[f64; 2]>,
+    /// Whether `reflectors` is the default ring ([`default_reflectors`]):
+    /// the file names none.
+    pub reflectors_default: bool,
     /// Obstacles.
     pub obstacles: Vec<Obstacle>,
 }
@@ -369,21 +399,48 @@ impl Scenario {
             .name
             .filter(|n| !n.trim().is_empty())
             .ok_or_else(|| fail("name", "required".into()))?;
+        let seed = u64::try_from(raw.seed).map_err(|_| {
+            fail(
+                "seed",
+                format!("must be zero or positive, got {}", raw.seed),
+            )
+        })?;
         positive(&fail, "time_limit_s", raw.time_limit_s)?;
+        at_most(
+            &fail,
+            "time_limit_s",
+            raw.time_limit_s,
+            MAX_TIME_LIMIT_S,
+            "s (a day)",
+        )?;
         let agv = raw
             .agv
             .ok_or_else(|| fail("agv", "the [agv] table is required".into()))?;
         let start = agv
             .start
+            .as_ref()
             .ok_or_else(|| fail("agv.start", "required, [x, y]".into()))?;
         let goal = agv
             .goal
+            .as_ref()
             .ok_or_else(|| fail("agv.goal", "required, [x, y]".into()))?;
-        finite2(&fail, "agv.start", start)?;
-        finite2(&fail, "agv.goal", goal)?;
-        positive(&fail, "agv.cruise_speed", agv.cruise_speed)?;
-        positive(&fail, "agv.max_speed", agv.max_speed)?;
+        let start = position(&fail, text, "agv.start", start)?;
+        let goal = position(&fail, text, "agv.goal", goal)?;
+        for (key, v) in [
+            ("agv.cruise_speed", agv.cruise_speed),
+            ("agv.max_speed", agv.max_speed),
+        ] {
+            positive(&fail, key, v)?;
+            at_most(&fail, key, v, MAX_SPEED_MPS, "m/s")?;
+        }
         positive(&fail, "agv.goal_tolerance", agv.goal_tolerance)?;
+        at_most(
+            &fail,
+            "agv.goal_tolerance",
+            agv.goal_tolerance,
+            MAX_GOAL_TOLERANCE_M,
+            "m",
+        )?;
         if agv.cruise_speed > agv.max_speed {
             return Err(fail(
                 "agv.cruise_speed",
@@ -394,50 +451,117 @@ impl Scenario {
             ));
         }
         let start_heading_rad = match agv.start_heading_deg {
-            Some(h) if h.is_finite() => h.to_radians(),
-            Some(h) => {
-                return Err(fail(
-                    "agv.start_heading_deg",
-                    format!("must be finite, got {h}"),
-                ));
-            }
+            Some(h) => heading(&fail, "agv.start_heading_deg", h)?,
             None => (goal[1] - start[1]).atan2(goal[0] - start[0]),
         };
         let s = raw.sensors;
-        for (key, v) in [
-            ("sensors.lms_range_noise_m", s.lms_range_noise_m),
-            ("sensors.nav_position_noise_m", s.nav_position_noise_m),
-            ("sensors.nav_heading_noise_deg", s.nav_heading_noise_deg),
-            ("sensors.encoder_noise", s.encoder_noise),
+        for (key, v, max, unit) in [
+            (
+                "sensors.lms_range_noise_m",
+                s.lms_range_noise_m,
+                MAX_NOISE_M,
+                "m",
+            ),
+            (
+                "sensors.nav_position_noise_m",
+                s.nav_position_noise_m,
+                MAX_NOISE_M,
+                "m",
+            ),
+            (
+                "sensors.nav_heading_noise_deg",
+                s.nav_heading_noise_deg,
+                MAX_HEADING_NOISE_DEG,
+                "deg",
+            ),
+            (
+                "sensors.encoder_noise",
+                s.encoder_noise,
+                MAX_ENCODER_NOISE,
+                "(relative: 100 %)",
+            ),
         ] {
             if !v.is_finite() || v < 0.0 {
-                return Err(fail(key, format!("must be zero or positive, got {v}")));
+                return Err(fail(
+                    key,
+                    format!("must be zero or positive, got {}", num(v)),
+                ));
             }
+            at_most(&fail, key, v, max, unit)?;
         }
         positive(&fail, "sensors.lms_max_range_m", s.lms_max_range_m)?;
-        let b = raw.world.bounds;
+        at_most(
+            &fail,
+            "sensors.lms_max_range_m",
+            s.lms_max_range_m,
+            crate::sensors::DEVICE_RANGE_M,
+            "m (the LMS-151's own range)",
+        )?;
+        let b = match &raw.world.bounds {
+            None => DEFAULT_BOUNDS,
+            Some(list) => {
+                let b = match list.get_ref().as_slice() {
+                    &[x0, y0, x1, y1] => [x0, y0, x1, y1],
+                    other => {
+                        return Err(fail(
+                            "world.bounds",
+                            format!(
+                                "expected [xmin, ymin, xmax, ymax], got {}{}",
+                                values(other.len()),
+                                line_of(text, list)
+                            ),
+                        ));
+                    }
+                };
+                if let Some(v) = b.iter().find(|v| v.is_finite() && v.abs() > MAX_COORD_M) {
+                    return Err(fail(
+                        "world.bounds",
+                        format!(
+                            "{} must be within +-{MAX_COORD_M} m, got {}",
+                            quad(b),
+                            num(*v)
+                        ),
+                    ));
+                }
+                b
+            }
+        };
         if !b.iter().all(|v| v.is_finite()) || b[0] >= b[2] || b[1] >= b[3] {
             return Err(fail(
                 "world.bounds",
                 format!("{b:?} is not [xmin, ymin, xmax, ymax] with min < max"),
             ));
         }
-        let mut reflectors = Vec::with_capacity(raw.reflectors.len());
-        for (i, r) in raw.reflectors.iter().enumerate() {
-            finite2(&fail, &format!("reflectors[{i}].at"), r.at)?;
-            reflectors.push(r.at);
-        }
-        if reflectors.is_empty() {
-            reflectors = default_reflectors(b);
-        }
+        let reflectors_default = raw.reflectors.is_none();
+        let reflectors = match &raw.reflectors {
+            None => {
+                let ring = default_reflectors(b);
+                scenario_check::default_ring(&fail, &ring, b)?;
+                ring
+            }
+            Some(given) if given.is_empty() => {
+                return Err(fail(
+                    "reflectors",
+                    "empty; omit the key for the default ring, or give at least 3".into(),
+                ));
+            }
+            Some(given) => {
+                let mut out = Vec::with_capacity(given.len());
+                for (i, r) in given.iter().enumerate() {
+                    out.push(position(&fail, text, &format!("reflectors[{i}].at"), &r.at)?);
+                }
+                scenario_check::reflector_layout(&fail, &out)?;
+                out
+            }
+        };
         let mut obstacles = Vec::with_capacity(raw.obstacles.len());
         for (i, o) in raw.obstacles.into_iter().enumerate() {
-            obstacles.push(obstacle(&fail, i, o)?);
+            obstacles.push(obstacle(&fail, text, i, o)?);
         }
-        Ok(Self {
+        let scenario = Self {
             name,
             description: raw.description,
-            seed: raw.seed,
+            seed,
             time_limit_s: raw.time_limit_s,
             start,
             start_heading_rad,
@@ -449,8 +573,11 @@ impl Scenario {
             bounds: b,
             walls: raw.world.walls,
             reflectors,
+            reflectors_default,
             obstacles,
-        })
+        };
+        scenario_check::placement(&fail, &scenario)?;
+        Ok(scenario)
     }
 }
 
@@ -468,13 +595,74 @@ pub fn default_reflectors(b: [f64; 4]) -> Vec<[f64; 2]> {
     out
 }
 
-type Fail<'a> = dyn Fn(&str, String) -> ScenarioError + 'a;
+/// How errors are made: key and reason; the file is the caller's.
+pub(crate) type Fail<'a> = dyn Fn(&str, String) -> ScenarioError + 'a;
 
 fn positive(fail: &Fail<'_>, key: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(fail(key, format!("must be a positive number, got {v}")))
+        Err(fail(key, format!("must be a positive number, got {}", num(v))))
+    }
+}
+
+/// `v <= max`, `unit` said after the limit.
+fn at_most(fail: &Fail<'_>, key: &str, v: f64, max: f64, unit: &str) -> Result<(), ScenarioError> {
+    if v <= max {
+        Ok(())
+    } else {
+        Err(fail(
+            key,
+            format!("must be at most {} {unit}, got {}", num(max), num(v)),
+        ))
+    }
+}
+
+/// An angle in degrees, to radians: finite and at most four turns either
+/// way (1e12 deg is a typo, not a heading).
+fn heading(fail: &Fail<'_>, key: &str, deg: f64) -> Result<f64, ScenarioError> {
+    if deg.is_finite() && deg.abs() <= MAX_HEADING_DEG {
+        Ok(deg.to_radians())
+    } else {
+        Err(fail(
+            key,
+            format!(
+                "must be finite and within +-{MAX_HEADING_DEG} deg, got {}",
+                num(deg)
+            ),
+        ))
+    }
+}
+
+/// A `[x, y]` of finite numbers: exactly two, not a third dropped.
+fn pair(fail: &Fail<'_>, text: &str, key: &str, list: &RawList) -> Result<[f64; 2], ScenarioError> {
+    let p = match list.get_ref().as_slice() {
+        &[x, y] => [x, y],
+        other => {
+            return Err(fail(
+                key,
+                format!(
+                    "expected [x, y], got {}{}",
+                    values(other.len()),
+                    line_of(text, list)
+                ),
+            ));
+        }
+    };
+    finite2(fail, key, p)?;
+    Ok(p)
+}
+
+/// A `pair` that is a place: within +-`MAX_COORD_M`.
+fn position(fail: &Fail<'_>, text: &str, key: &str, list: &RawList) -> Result<[f64; 2], ScenarioError> {
+    let p = pair(fail, text, key, list)?;
+    if p.iter().all(|c| c.abs() <= MAX_COORD_M) {
+        Ok(p)
+    } else {
+        Err(fail(
+            key,
+            format!("{} must be within +-{MAX_COORD_M} m", pt(p)),
+        ))
     }
 }
 
@@ -486,9 +674,51 @@ fn finite2(fail: &Fail<'_>, key: &str, v: [f64; 2]) -> Result<(), ScenarioError>
     }
 }
 
-fn obstacle(fail: &Fail<'_>, i: usize, o: RawObstacle) -> Result<Obstacle, ScenarioError> {
+/// "1 value", "3 values".
+fn values(n: usize) -> String {
+    if n == 1 {
+        "1 value".to_owned()
+    } else {
+        format!("{n} values")
+    }
+}
+
+/// " (line N)" of a value in the file, as `locate_toml_error` says it.
+fn line_of<T>(text: &str, v: &Spanned<T>) -> String {
+    let before = text.get(..v.span().start).unwrap_or(text);
+    format!(" (line {})", before.matches('\n').count() + 1)
+}
+
+/// A number for a message: as written when it is ordinary, in exponent
+/// form when huge or tiny (1e300, not 301 digits).
+pub(crate) fn num(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || (a >= 1e-4 && a < 1e9) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// `[x, y]` for a message.
+pub(crate) fn pt(p: [f64; 2]) -> String {
+    format!("[{}, {}]", num(p[0]), num(p[1]))
+}
+
+/// `[xmin, ymin, xmax, ymax]` for a message.
+pub(crate) fn quad(b: [f64; 4]) -> String {
+    format!("[{}, {}, {}, {}]", num(b[0]), num(b[1]), num(b[2]), num(b[3]))
+}
+
+fn obstacle(
+    fail: &Fail<'_>,
+    text: &str,
+    i: usize,
+    o: RawObstacle,
+) -> Result<Obstacle, ScenarioError> {
     let key = |k: &str| format!("obstacles[{i}].{k}");
-    finite2(fail, &key("center"), o.center)?;
+    let center = position(fail, text, &key("center"), &o.center)?;
+    let heading_rad = heading(fail, &key("heading_deg"), o.heading_deg)?;
     let shape = match o.shape.as_str() {
         "box" => {
             if o.radius.is_some() {
@@ -499,17 +729,19 @@ fn obstacle(fail: &Fail<'_>, i: usize, o: RawObstacle) -> Result<Obstacle, Scena
             }
             let size = o
                 .size
+                .as_ref()
                 .ok_or_else(|| fail(&key("size"), "a box needs size = [x, y]".into()))?;
+            let size = pair(fail, text, &key("size"), size)?;
             if !size.iter().all(|s| s.is_finite() && *s > 0.0) {
                 return Err(fail(&key("size"), format!("{size:?} must be positive")));
             }
-            if !o.heading_deg.is_finite() {
-                return Err(fail(&key("heading_deg"), "must be finite".into()));
+            if size.iter().any(|s| *s > MAX_SIZE_M) {
+                return Err(fail(
+                    &key("size"),
+                    format!("{} must be at most {MAX_SIZE_M} m", pt(size)),
+                ));
             }
-            Shape::Box {
-                size,
-                heading_rad: o.heading_deg.to_radians(),
-            }
+            Shape::Box { size, heading_rad }
         }
         "disc" => {
             if o.size.is_some() {
@@ -519,6 +751,7 @@ fn obstacle(fail: &Fail<'_>, i: usize, o: RawObstacle) -> Result<Obstacle, Scena
                 .radius
                 .ok_or_else(|| fail(&key("radius"), "a disc needs a radius".into()))?;
             positive(fail, &key("radius"), radius)?;
+            at_most(fail, &key("radius"), radius, MAX_SIZE_M, "m")?;
             Shape::Disc { radius }
         }
         other => {
@@ -528,6 +761,18 @@ fn obstacle(fail: &Fail<'_>, i: usize, o: RawObstacle) -> Result<Obstacle, Scena
             ));
         }
     };
+    for (k, v) in [("start_s", o.start_s), ("stop_s", o.stop_s)] {
+        if v.is_finite() && v > MAX_OBSTACLE_TIME_S {
+            return Err(fail(
+                &key(k),
+                format!(
+                    "must be at most {} s (the default stop_s: never), got {}",
+                    num(MAX_OBSTACLE_TIME_S),
+                    num(v)
+                ),
+            ));
+        }
+    }
     if !(o.start_s.is_finite() && o.stop_s.is_finite() && o.start_s >= 0.0 && o.start_s <= o.stop_s)
     {
         return Err(fail(
@@ -538,29 +783,42 @@ fn obstacle(fail: &Fail<'_>, i: usize, o: RawObstacle) -> Result<Obstacle, Scena
             ),
         ));
     }
-    let motion = match (o.velocity, o.path) {
+    let motion = match (&o.velocity, &o.path) {
         (Some(_), Some(_)) => {
             return Err(fail(&key("path"), "give velocity or path, not both".into()));
         }
         (Some(v), None) => {
-            finite2(fail, &key("velocity"), v)?;
+            let v = pair(fail, text, &key("velocity"), v)?;
+            let speed = v[0].hypot(v[1]);
+            if speed > MAX_SPEED_MPS {
+                return Err(fail(
+                    &key("velocity"),
+                    format!(
+                        "{} is {} m/s; must be at most {MAX_SPEED_MPS} m/s",
+                        pt(v),
+                        num(speed)
+                    ),
+                ));
+            }
             Motion::Velocity {
                 velocity: v,
                 start_s: o.start_s,
                 stop_s: o.stop_s,
             }
         }
-        (None, Some(points)) => {
-            if points.is_empty() {
+        (None, Some(raw_points)) => {
+            if raw_points.is_empty() {
                 return Err(fail(&key("path"), "needs at least one waypoint".into()));
             }
-            for (j, p) in points.iter().enumerate() {
-                finite2(fail, &format!("obstacles[{i}].path[{j}]"), *p)?;
+            let mut points = Vec::with_capacity(raw_points.len());
+            for (j, p) in raw_points.iter().enumerate() {
+                points.push(position(fail, text, &format!("obstacles[{i}].path[{j}]"), p)?);
             }
             let speed = o
                 .speed
                 .ok_or_else(|| fail(&key("speed"), "a path needs a speed".into()))?;
             positive(fail, &key("speed"), speed)?;
+            at_most(fail, &key("speed"), speed, MAX_SPEED_MPS, "m/s")?;
             Motion::Path {
                 points,
                 speed,
@@ -577,7 +835,7 @@ fn obstacle(fail: &Fail<'_>, i: usize, o: RawObstacle) -> Result<Obstacle, Scena
         }
     };
     Ok(Obstacle {
-        center: o.center,
+        center,
         shape,
         motion,
     })
@@ -680,5 +938,443 @@ mod tests {
         let (p, v) = o.state_at(18.0);
         assert_eq!(p, [0.0, 0.0]);
         assert_eq!(v, [0.0, -1.0]);
+    }
+
+    /// Four reflectors around the MINIMAL route (0, 0) -> (10, 0), 8 m off it.
+    const REFLECTORS: &str = "[[reflectors]]\nat = [0.0, 8.0]\n[[reflectors]]\nat = [10.0, 8.0]\n[[reflectors]]\nat = [0.0, -8.0]\n[[reflectors]]\nat = [10.0, -8.0]\n";
+
+    /// MINIMAL with its [agv] lines changed and `rest` after it.
+    fn minimal(agv_from: &str, agv_to: &str, rest: &str) -> String {
+        format!("{}{rest}", MINIMAL.replace(agv_from, agv_to))
+    }
+
+    fn err(text: &str) -> ScenarioError {
+        match parse(text) {
+            Ok(s) => panic!("accepted: {s:?}\n---\n{text}"),
+            Err(e) => e,
+        }
+    }
+
+    /// `err` and check the key and a part of the reason.
+    fn rejects(text: &str, key: &str, reason: &str) {
+        let e = err(text);
+        assert_eq!(e.key, key, "{e}\n---\n{text}");
+        assert!(e.reason.contains(reason), "{e:?} lacks {reason:?}\n---\n{text}");
+    }
+
+    #[test]
+    fn pairs_with_the_wrong_number_of_items_name_the_key_and_the_count() {
+        let e = err(&minimal("start = [0.0, 0.0]", "start = [-6, 0, 3]", ""));
+        assert_eq!(e.key, "agv.start");
+        assert!(
+            e.to_string()
+                .starts_with("t.toml: agv.start: expected [x, y], got 3 values (line 4)"),
+            "{e}"
+        );
+        rejects(
+            &minimal("goal = [10.0, 0.0]", "goal = [10.0]", ""),
+            "agv.goal",
+            "expected [x, y], got 1 value (line 5)",
+        );
+        rejects(
+            &minimal("goal = [10.0, 0.0]", "goal = []", ""),
+            "agv.goal",
+            "got 0 values",
+        );
+        rejects(
+            &format!("{MINIMAL}{REFLECTORS}[[reflectors]]\nat = [5.0, 9.0, 1.0]\n"),
+            "reflectors[4].at",
+            "expected [x, y], got 3 values",
+        );
+        let disc = "[[obstacles]]\nshape = \"disc\"\nradius = 0.3\n";
+        rejects(
+            &format!("{MINIMAL}{disc}center = [5.0, 5.0]\n{disc}center = [5.0, 5.0, 0.0]\n"),
+            "obstacles[1].center",
+            "got 3 values",
+        );
+        rejects(
+            &format!("{MINIMAL}{disc}center = [5.0, 5.0]\nvelocity = [0.1, 0.0, 0.0]\n"),
+            "obstacles[0].velocity",
+            "got 3 values",
+        );
+        rejects(
+            &format!(
+                "{MINIMAL}{disc}center = [5.0, 5.0]\nspeed = 1.0\npath = [[5.0, 6.0], [5.0, 7.0, 1.0]]\n"
+            ),
+            "obstacles[0].path[1]",
+            "got 3 values",
+        );
+        rejects(
+            &format!(
+                "{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 5.0]\nsize = [1.0, 1.0, 1.0]\n"
+            ),
+            "obstacles[0].size",
+            "got 3 values",
+        );
+        rejects(
+            &format!("{MINIMAL}[world]\nbounds = [-40.0, -25.0, 40.0, 25.0, 1.0]\n"),
+            "world.bounds",
+            "expected [xmin, ymin, xmax, ymax], got 5 values",
+        );
+        rejects(
+            &format!("{MINIMAL}[world]\nbounds = [-40.0, -25.0, 40.0]\n"),
+            "world.bounds",
+            "got 3 values",
+        );
+        // The right counts still load.
+        let s = parse(&format!(
+            "{MINIMAL}{disc}center = [5.0, 5.0]\nspeed = 1.0\npath = [[5.0, 6.0], [5.0, 7.0]]\n[world]\nbounds = [-30.0, -20.0, 30.0, 20.0]\n"
+        ))
+        .expect("pairs");
+        assert_eq!(s.bounds, [-30.0, -20.0, 30.0, 20.0]);
+        assert_eq!(s.start, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn explicitly_empty_reflectors_are_rejected_and_absent_ones_are_the_default_ring() {
+        rejects(
+            "format = 1\nname = \"m\"\nreflectors = []\n[agv]\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n",
+            "reflectors",
+            "empty; omit the key for the default ring, or give at least 3",
+        );
+        let s = parse(MINIMAL).expect("absent");
+        assert!(s.reflectors_default);
+        assert_eq!(s.reflectors, default_reflectors(s.bounds));
+        let s = parse(&format!("{MINIMAL}{REFLECTORS}")).expect("given");
+        assert!(!s.reflectors_default);
+        assert_eq!(s.reflectors.len(), 4);
+    }
+
+    #[test]
+    fn too_few_duplicate_or_collinear_reflectors_are_rejected() {
+        let at = |points: &[[f64; 2]]| -> String {
+            points
+                .iter()
+                .map(|p| format!("[[reflectors]]\nat = [{:?}, {:?}]\n", p[0], p[1]))
+                .collect()
+        };
+        rejects(
+            &format!("{MINIMAL}{}", at(&[[0.0, 8.0], [10.0, 8.0]])),
+            "reflectors",
+            "2 reflectors; the NAV-200 needs at least 3",
+        );
+        rejects(
+            &format!(
+                "{MINIMAL}{}",
+                at(&[[0.0, 8.0], [10.0, 8.0], [0.0, -8.0], [0.0, -8.0]])
+            ),
+            "reflectors[3].at",
+            "same place as reflectors[2]",
+        );
+        rejects(
+            &format!(
+                "{MINIMAL}{}",
+                at(&[[0.0, 8.0], [10.0, 8.0], [0.0, -8.0], [0.01, -8.0]])
+            ),
+            "reflectors[3].at",
+            "same place as reflectors[2]",
+        );
+        rejects(
+            &format!(
+                "{MINIMAL}{}",
+                at(&[[-10.0, 8.0], [0.0, 8.0], [10.0, 8.0], [20.0, 8.001]])
+            ),
+            "reflectors",
+            "collinear",
+        );
+        rejects(
+            &format!(
+                "{MINIMAL}{}",
+                at(&[[0.0, -5.0], [1.0, -3.0], [2.0, -1.0], [5.0, 5.0]])
+            ),
+            "reflectors",
+            "collinear",
+        );
+        // The default ring of a hall too small for it: 2 reflectors.
+        rejects(
+            "format = 1\nname = \"m\"\n[agv]\nstart = [0.0, -1.0]\ngoal = [0.0, 1.0]\n[world]\nbounds = [-3.0, -5.0, 3.0, 5.0]\n",
+            "reflectors",
+            "the default ring for world.bounds [-3, -5, 3, 5] has 2",
+        );
+        // Off a line by more than the criterion: accepted.
+        parse(&format!(
+            "{MINIMAL}{}",
+            at(&[[-10.0, 8.0], [0.0, 8.0], [10.0, 8.0], [20.0, 8.5]])
+        ))
+        .expect("not collinear");
+        parse(&format!(
+            "{MINIMAL}{}",
+            at(&[[0.0, 8.0], [10.0, 8.0], [0.0, -8.0], [0.1, -8.0]])
+        ))
+        .expect("10 cm apart");
+    }
+
+    #[test]
+    fn a_start_or_goal_in_an_obstacle_or_outside_the_hall_is_rejected() {
+        let disc = |c: [f64; 2], r: f64| {
+            format!("[[obstacles]]\nshape = \"disc\"\ncenter = [{:?}, {:?}]\nradius = {r:?}\n", c[0], c[1])
+        };
+        let boxed = |c: [f64; 2], size: [f64; 2]| {
+            format!(
+                "[[obstacles]]\nshape = \"box\"\ncenter = [{:?}, {:?}]\nsize = [{:?}, {:?}]\n",
+                c[0], c[1], size[0], size[1]
+            )
+        };
+        let far = disc([-20.0, -20.0], 0.5);
+        let e = err(&format!("{MINIMAL}{far}{}", boxed([10.0, 0.5], [2.0, 2.0])));
+        assert_eq!(
+            e.to_string(),
+            "t.toml: agv.goal: [10, 0] is inside obstacles[1] (box 2 x 2 m at [10, 0.5])"
+        );
+        rejects(
+            &format!("{MINIMAL}{}", disc([0.2, 0.0], 0.3)),
+            "agv.start",
+            "[0, 0] is inside obstacles[0] (disc r 0.3 m at [0.2, 0])",
+        );
+        // Moving: where it is at t = 0.
+        rejects(
+            &format!(
+                "{MINIMAL}{}velocity = [0.0, 1.0]\nstart_s = 5.0\n",
+                disc([0.0, 0.1], 0.3)
+            ),
+            "agv.start",
+            "is inside obstacles[0] (disc r 0.3 m at [0, 0.1], moving; there at t = 0)",
+        );
+        // 0.4 m beside a box: the footprint (0.3 m half width) clears it,
+        // but not by half its length.
+        rejects(
+            &format!("{MINIMAL}{}", boxed([0.0, 1.0], [2.0, 1.2])),
+            "agv.start",
+            "is 0.40 m from obstacles[0] (box 2 x 1.2 m at [0, 1]), closer than 0.5 m",
+        );
+        // 0.55 m from the point, but over the footprint's front left corner.
+        rejects(
+            &format!("{MINIMAL}{}", disc([0.6, 0.36], 0.15)),
+            "agv.start",
+            "the 1 x 0.6 m footprint at heading 0 deg touches obstacles[0]",
+        );
+        // Rotated boxes as the judge turns them.
+        let e = err(&format!(
+            "{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [10.0, 2.0]\nsize = [6.0, 0.2]\nheading_deg = 90.0\n"
+        ));
+        assert_eq!(e.key, "agv.goal", "{e}");
+        assert!(e.reason.contains("inside obstacles[0] (box 6 x 0.2 m at [10, 2], heading 90 deg)"), "{e}");
+        parse(&format!(
+            "{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [10.0, 2.0]\nsize = [6.0, 0.2]\n"
+        ))
+        .expect("unturned it lies 1.9 m beside the goal");
+        rejects(
+            &minimal("start = [0.0, 0.0]", "start = [-50.0, 0.0]", ""),
+            "agv.start",
+            "[-50, 0] is outside world.bounds [-40, -25, 40, 25]",
+        );
+        let walls = "[world]\nbounds = [-5.0, -10.0, 9.0, 10.0]\nwalls = true\n";
+        rejects(
+            &format!("{MINIMAL}{REFLECTORS}{walls}"),
+            "agv.goal",
+            "[10, 0] is outside world.bounds [-5, -10, 9, 10] (walls)",
+        );
+        let walls = "[world]\nbounds = [-0.3, -10.0, 20.0, 10.0]\nwalls = true\n";
+        rejects(
+            &format!("{MINIMAL}{REFLECTORS}{walls}"),
+            "agv.start",
+            "is 0.30 m from the walls",
+        );
+        // The goal 2 cm from a box: the axle cannot come within the 0.25 m
+        // tolerance with the footprint's 0.3 m half width.
+        rejects(
+            &format!("{MINIMAL}{}", boxed([10.0, 0.52], [2.0, 1.0])),
+            "agv.goal",
+            "is 0.02 m from obstacles[0] (box 2 x 1 m at [10, 0.52])",
+        );
+        // Close but free: loads.
+        parse(&format!(
+            "{MINIMAL}{}{}",
+            boxed([0.0, 1.2], [2.0, 1.2]),
+            boxed([10.0, 0.6], [2.0, 1.0])
+        ))
+        .expect("0.6 m and 0.1 m clear");
+        // A moving obstacle over the goal at t = 0 is no reason.
+        parse(&format!(
+            "{MINIMAL}{}velocity = [0.0, 1.0]\n",
+            disc([10.0, 0.0], 0.3)
+        ))
+        .expect("it moves away");
+    }
+
+    #[test]
+    fn absurd_headings_are_rejected() {
+        let heading = |v: &str| minimal("goal = [10.0, 0.0]", &format!("goal = [10.0, 0.0]\nstart_heading_deg = {v}"), "");
+        let reason = "must be finite and within +-1440 deg";
+        rejects(&heading("1e12"), "agv.start_heading_deg", reason);
+        rejects(&heading("1e12"), "agv.start_heading_deg", "got 1e12");
+        rejects(&heading("inf"), "agv.start_heading_deg", reason);
+        rejects(&heading("nan"), "agv.start_heading_deg", reason);
+        rejects(&heading("-1440.5"), "agv.start_heading_deg", reason);
+        let s = parse(&heading("-1440.0")).expect("four turns");
+        assert!((s.start_heading_rad + 8.0 * core::f64::consts::PI).abs() < 1e-9);
+        let obstacle = |v: &str| {
+            format!("{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 5.0]\nsize = [1.0, 1.0]\nheading_deg = {v}\n")
+        };
+        rejects(&obstacle("1e12"), "obstacles[0].heading_deg", reason);
+        rejects(&obstacle("-inf"), "obstacles[0].heading_deg", reason);
+        parse(&obstacle("1440.0")).expect("four turns");
+    }
+
+    #[test]
+    fn absurd_numbers_are_rejected_with_their_range() {
+        let top = |line: &str| MINIMAL.replace("[agv]\n", &format!("{line}\n[agv]\n"));
+        let agv = |line: &str| format!("{MINIMAL}{line}\n");
+        let sensors = |line: &str| format!("{MINIMAL}[sensors]\n{line}\n");
+        let obstacle = |lines: &str| {
+            format!("{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5.0, 5.0]\nradius = 0.3\n{lines}\n")
+        };
+        let cases: Vec<(String, &str, &str)> = vec![
+            (top("time_limit_s = 1e300"), "time_limit_s", "at most 86400 s (a day), got 1e300"),
+            (top("time_limit_s = nan"), "time_limit_s", "positive"),
+            (top("seed = -1"), "seed", "zero or positive, got -1"),
+            (
+                agv("cruise_speed = 1e300\nmax_speed = 1e300"),
+                "agv.cruise_speed",
+                "at most 10 m/s",
+            ),
+            (agv("max_speed = 11.0"), "agv.max_speed", "at most 10 m/s, got 11"),
+            (agv("goal_tolerance = 1e300"), "agv.goal_tolerance", "at most 10 m"),
+            (
+                minimal("start = [0.0, 0.0]", "start = [1e300, 0.0]", ""),
+                "agv.start",
+                "within +-10000 m",
+            ),
+            (
+                minimal("goal = [10.0, 0.0]", "goal = [10.0, nan]", ""),
+                "agv.goal",
+                "non-finite",
+            ),
+            (sensors("lms_range_noise_m = 1e300"), "sensors.lms_range_noise_m", "at most 1 m"),
+            (sensors("nav_position_noise_m = 2.0"), "sensors.nav_position_noise_m", "at most 1 m"),
+            (
+                sensors("nav_heading_noise_deg = 1e300"),
+                "sensors.nav_heading_noise_deg",
+                "at most 10 deg",
+            ),
+            (sensors("encoder_noise = 1e300"), "sensors.encoder_noise", "at most 1"),
+            (sensors("lms_range_noise_m = -0.1"), "sensors.lms_range_noise_m", "zero or positive"),
+            (
+                sensors("lms_max_range_m = 1e300"),
+                "sensors.lms_max_range_m",
+                "at most 50 m (the LMS-151's own range)",
+            ),
+            (
+                format!("{MINIMAL}[world]\nbounds = [-1e300, -25.0, 40.0, 25.0]\n"),
+                "world.bounds",
+                "within +-10000 m",
+            ),
+            (
+                format!("{MINIMAL}{REFLECTORS}[[reflectors]]\nat = [1e300, 0.0]\n"),
+                "reflectors[4].at",
+                "within +-10000 m",
+            ),
+            (
+                format!("{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5.0, 5.0]\nradius = 1e300\n"),
+                "obstacles[0].radius",
+                "at most 10000 m",
+            ),
+            (
+                format!("{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 5.0]\nsize = [1e300, 1.0]\n"),
+                "obstacles[0].size",
+                "at most 10000 m",
+            ),
+            (
+                format!("{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5e300, 5.0]\nradius = 0.3\n"),
+                "obstacles[0].center",
+                "within +-10000 m",
+            ),
+            (obstacle("velocity = [1e300, 0.0]"), "obstacles[0].velocity", "at most 10 m/s"),
+            (
+                obstacle("path = [[5.0, 6.0]]\nspeed = 1e300"),
+                "obstacles[0].speed",
+                "at most 10 m/s",
+            ),
+            (
+                obstacle("path = [[5.0, 1e300]]\nspeed = 1.0"),
+                "obstacles[0].path[0]",
+                "within +-10000 m",
+            ),
+            (
+                obstacle("velocity = [0.0, 1.0]\nstop_s = 1e300"),
+                "obstacles[0].stop_s",
+                "at most 1e9 s",
+            ),
+            (
+                obstacle("velocity = [0.0, 1.0]\nstart_s = 1e300"),
+                "obstacles[0].start_s",
+                "at most 1e9 s",
+            ),
+        ];
+        for (text, key, reason) in &cases {
+            rejects(text, key, reason);
+        }
+        // The limits themselves are legal.
+        parse(&format!(
+            "{}[sensors]\nlms_range_noise_m = 1.0\nnav_heading_noise_deg = 10.0\nencoder_noise = 1.0\nlms_max_range_m = 50.0\n",
+            MINIMAL.replace("[agv]\n", "time_limit_s = 86400.0\nseed = 9223372036854775807\n[agv]\n")
+                .replace("goal = [10.0, 0.0]\n", "goal = [10.0, 0.0]\nmax_speed = 10.0\ncruise_speed = 10.0\n")
+        ))
+        .expect("at the limits");
+    }
+
+    #[test]
+    fn warns_when_no_nav_fix_is_possible_on_the_straight_route() {
+        assert_eq!(parse(&format!("{MINIMAL}{REFLECTORS}")).expect("ok").warnings(), Vec::<String>::new());
+        assert_eq!(parse(MINIMAL).expect("ok").warnings(), Vec::<String>::new());
+        // All 40 m or more from the route: out of the NAV-200's 28.5 m.
+        let far = "[[reflectors]]\nat = [0.0, 40.0]\n[[reflectors]]\nat = [10.0, 40.0]\n[[reflectors]]\nat = [0.0, -40.0]\n";
+        let w = parse(&format!("{MINIMAL}{far}")).expect("legal").warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("reflectors: no NAV-200 fix anywhere on the straight route"), "{w:?}");
+        // In range, but a long rack hides the two on its far side.
+        let rack = "[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 4.0]\nsize = [50.0, 0.4]\n";
+        let w = parse(&format!("{MINIMAL}{REFLECTORS}{rack}")).expect("legal").warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("no NAV-200 fix anywhere") && w[0].contains("line of sight"), "{w:?}");
+        // Three near the start only: the last part of a 36 m route has none.
+        let near = "[[reflectors]]\nat = [-5.0, 5.0]\n[[reflectors]]\nat = [-5.0, -5.0]\n[[reflectors]]\nat = [-8.0, 0.0]\n";
+        let text = format!("{}{near}", MINIMAL.replace("goal = [10.0, 0.0]", "goal = [36.0, 0.0]"));
+        let w = parse(&text).expect("legal").warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("reflectors: no NAV-200 fix on about "), "{w:?}");
+        assert!(w[0].contains("of the 36.0 m straight route"), "{w:?}");
+    }
+
+    #[test]
+    fn warns_when_the_goal_is_farther_than_the_time_limit_allows() {
+        // 10 m less the 0.25 m tolerance at 0.25 m/s: 39 s.
+        let text = |t: &str| MINIMAL.replace("[agv]\n", &format!("time_limit_s = {t}\n[agv]\n"));
+        let w = parse(&text("30.0")).expect("legal").warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("time_limit_s: 30 s is too short"), "{w:?}");
+        assert!(w[0].contains("39.0 s at cruise_speed 0.25 m/s"), "{w:?}");
+        assert!(parse(&text("40.0")).expect("legal").warnings().is_empty());
+    }
+
+    /// Every scenario of the repo loads; the thesis ones without a warning.
+    #[test]
+    fn every_repo_scenario_loads() {
+        let mut seen = 0;
+        for entry in std::fs::read_dir(scenarios_dir()).expect("tests/scenarios").flatten() {
+            let path = entry.path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                let warnings = s.warnings();
+                for w in &warnings {
+                    eprintln!("{}: warning: {w}", path.display());
+                }
+                if s.name.starts_with("thesis-") {
+                    assert!(warnings.is_empty(), "{}: {warnings:?}", s.name);
+                }
+                seen += 1;
+            }
+        }
+        assert!(seen >= 3, "{seen}");
     }
 }

@@ -7,16 +7,27 @@
 //! * a valid return inside the protective field, or a scan older than its
 //!   deadline, means stop;
 //! * motor feedback that is missing, stale or not finite means 0 V and a
-//!   reset servo (nothing to close the loop on).
+//!   reset servo (nothing to close the loop on);
+//! * a latched stop (an operator's emergency stop, the launcher's shutdown)
+//!   holds the vehicle stopped whatever the drive commands say;
+//! * a command is read as the loop uses it (f32 to f64): one that is not
+//!   finite is no command; its valid-until is capped at
+//!   `max_command_validity_ns` after it arrived, so a sender cannot keep
+//!   the vehicle driving after it has gone;
+//! * reversing is refused: the front scanner's field does not cover the
+//!   space behind the vehicle;
+//! * the voltages leaving the loop are finite and within the supply, or 0 V
+//!   with the motors disabled.
 use crate::drive::{DriveServo, TwistReference, Voltages, heading_rate, rate_limit};
 use crate::field::{FieldConfig, triggered};
 use crate::fusion::{FusionConfig, PoseFusion};
 use crate::kinematics::{DiffDrive, WheelSpeeds};
+use crate::latch::StopLatch;
 use crate::lqr::DesignError;
 use crate::model::MotorModel;
 use crate::servo::{ServoWeights, WheelServo, design};
 use agv_shared::msg::{
-    DriveCommand, DriveMode, MotorFeedback, NavPose, NavStatus, ScanFrame, StopReason,
+    DriveCommand, DriveMode, MotorFeedback, NavPose, NavStatus, ScanFrame, StopReason, StopRequest,
 };
 use agv_shared::params::Params;
 
@@ -36,6 +47,9 @@ pub struct LoopConfig {
     /// Whether the protective field is watched (off only for bench tests
     /// without a scanner).
     pub protective_field: bool,
+    /// How far after its arrival a command may stay valid, whatever its
+    /// valid-until says, ns.
+    pub max_command_validity_ns: u64,
     /// Servo weights.
     pub weights: ServoWeights,
 }
@@ -50,6 +64,8 @@ impl Default for LoopConfig {
             heading_gain: 1.5,
             emergency_decel_mps2: 1.5,
             protective_field: true,
+            // The planner's commands are valid 0.3 s; a jog tool's 0.1 s.
+            max_command_validity_ns: 500_000_000,
             weights: ServoWeights::default(),
         }
     }
@@ -66,6 +82,16 @@ pub struct Inputs<'a> {
     pub scan: Option<&'a ScanFrame>,
     /// A NAV fix that arrived since the last cycle.
     pub nav: Option<&'a NavPose>,
+}
+
+/// The drive command as the loop uses it, in f64, checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Command {
+    speed: f64,
+    heading: f64,
+    mode: DriveMode,
+    /// Its valid-until after the cap.
+    valid_until_ns: u64,
 }
 
 /// What one cycle decided.
@@ -89,6 +115,8 @@ pub struct Output {
     pub v: f64,
     /// Measured turn rate.
     pub omega: f64,
+    /// Latched stops, [`agv_shared::msg::WheelState::latches`] bits.
+    pub latches: u8,
 }
 
 /// The wheel loop's state.
@@ -107,6 +135,10 @@ pub struct WheelController {
     /// 25 Hz and the loop runs at 1 kHz: re-check only for a new scan or a
     /// higher speed.
     field_cache: Option<(u64, u64, f64, bool)>,
+    latch: StopLatch,
+    /// The command last seen, (seq, stamp), and when it arrived, ns: its
+    /// validity is capped from its arrival.
+    command_arrival: Option<((u64, u64), u64)>,
 }
 
 impl WheelController {
@@ -133,12 +165,29 @@ impl WheelController {
             omega_ref: 0.0,
             last_nav_seq: None,
             field_cache: None,
+            latch: StopLatch::default(),
+            command_arrival: None,
         })
     }
 
     /// The pose filter.
     pub fn fusion(&self) -> &PoseFusion {
         &self.fusion
+    }
+
+    /// Applies a latch or release request (the `safety/stop` topic).
+    pub fn on_stop_request(&mut self, request: &StopRequest) {
+        self.latch.apply(request);
+    }
+
+    /// Starts with the operator's stop latched (found on record at start).
+    pub fn latch_operator_stop(&mut self) {
+        self.latch = StopLatch::operator_latched();
+    }
+
+    /// The latched stops.
+    pub fn latch(&self) -> StopLatch {
+        self.latch
     }
 
     /// Sets the pose (e.g. the scenario's start) before the first fix.
@@ -163,6 +212,7 @@ impl WheelController {
             return Output {
                 enabled: false,
                 stop_reason: Some(StopReason::MotorFeedback),
+                latches: self.latch.bits(),
                 ..Output::default()
             };
         };
@@ -189,27 +239,35 @@ impl WheelController {
         // The field is sized for the faster of the current speed and the
         // commanded one: a vehicle stopped by an object must not start
         // again into it just because its stopping distance shrank at rest.
-        let commanded = inputs.command.map_or(0.0, |c| f64::from(c.speed_mps).abs());
-        let stop = self.stop_reason(now_ns, inputs, v.abs().max(commanded));
+        let command = self.read_command(now_ns, inputs.command);
+        let commanded = match command {
+            Some(Ok(c)) => c.speed.abs(),
+            _ => 0.0,
+        };
+        let stop = self.stop_reason(now_ns, inputs, command, v.abs().max(commanded));
         let vehicle = &self.params.vehicle;
         let dt = self.config.period_s;
-        let (v_target, omega_target, decel) = match (stop, inputs.command) {
-            (None, Some(cmd)) => {
+        let (v_target, omega_target, decel) = match (stop, command) {
+            (None, Some(Ok(cmd))) => {
                 let heading = self.fusion.estimate().0[2];
                 let omega = heading_rate(
-                    f64::from(cmd.heading_rad),
+                    cmd.heading,
                     heading,
                     0.0,
                     self.config.heading_gain,
                     vehicle.max_turn_rate_radps,
                 );
-                let speed =
-                    f64::from(cmd.speed_mps).clamp(-vehicle.max_speed_mps, vehicle.max_speed_mps);
-                (speed, omega, vehicle.stop_decel_mps2)
+                (cmd.speed, omega, vehicle.stop_decel_mps2)
             }
-            (Some(StopReason::Emergency | StopReason::ProtectiveField), _) => {
-                (0.0, 0.0, self.config.emergency_decel_mps2)
-            }
+            (
+                Some(
+                    StopReason::Emergency
+                    | StopReason::ProtectiveField
+                    | StopReason::OperatorStop
+                    | StopReason::InvalidCommand,
+                ),
+                _,
+            ) => (0.0, 0.0, self.config.emergency_decel_mps2),
             _ => (0.0, 0.0, vehicle.stop_decel_mps2),
         };
         // Accelerate at the limit, brake at the stop deceleration.
@@ -232,9 +290,27 @@ impl WheelController {
         self.v_ref = v_next;
         self.omega_ref = omega_next;
         let voltages = self.servo.step(wheels, reference);
+        let supply = self.servo.supply_v();
+        let within = |u: f64| u.is_finite() && u.abs() <= supply;
+        if !(within(voltages.left) && within(voltages.right)) {
+            // Whatever went in, nothing absurd goes out to the motors.
+            self.servo.reset();
+            self.v_ref = 0.0;
+            self.omega_ref = 0.0;
+            return Output {
+                enabled: false,
+                stop_reason: Some(StopReason::OutputFault),
+                wheels,
+                v,
+                omega,
+                latches: self.latch.bits(),
+                ..Output::default()
+            };
+        }
         Output {
             voltages,
             enabled: true,
+            latches: self.latch.bits(),
             stop_reason: stop,
             wheels,
             wheel_refs: kinematics.inverse(v_next, omega_next),
@@ -245,19 +321,62 @@ impl WheelController {
         }
     }
 
+    /// The command as f64, its validity capped from its arrival; `Err` when
+    /// a value is not finite after the conversion.
+    fn read_command(
+        &mut self,
+        now_ns: u64,
+        command: Option<&DriveCommand>,
+    ) -> Option<Result<Command, StopReason>> {
+        let cmd = command?;
+        let key = (cmd.header.seq, cmd.header.stamp_ns);
+        let arrived_ns = match self.command_arrival {
+            Some((seen, at)) if seen == key => at,
+            _ => {
+                self.command_arrival = Some((key, now_ns));
+                now_ns
+            }
+        };
+        let (speed, heading) = (f64::from(cmd.speed_mps), f64::from(cmd.heading_rad));
+        if !speed.is_finite() || !heading.is_finite() {
+            return Some(Err(StopReason::InvalidCommand));
+        }
+        let max_speed = self.params.vehicle.max_speed_mps;
+        Some(Ok(Command {
+            speed: speed.clamp(-max_speed, max_speed),
+            heading,
+            mode: cmd.mode(),
+            valid_until_ns: cmd.valid_until_ns.min(
+                arrived_ns
+                    .min(cmd.header.stamp_ns)
+                    .saturating_add(self.config.max_command_validity_ns),
+            ),
+        }))
+    }
+
     fn stop_reason(
         &mut self,
         now_ns: u64,
         inputs: &Inputs<'_>,
+        command: Option<Result<Command, StopReason>>,
         field_speed: f64,
     ) -> Option<StopReason> {
+        // Latches first: nothing a command says overrides them.
+        if self.latch.operator() {
+            return Some(StopReason::OperatorStop);
+        }
+        if self.latch.shutdown() {
+            return Some(StopReason::Shutdown);
+        }
         // An expired command stays expired (time only moves forward), so the
         // vehicle stays stopped until a newer command with a later
         // valid-until arrives; no extra latch is needed.
-        let command_stop = match inputs.command {
+        let command_stop = match command {
             None => Some(StopReason::NoCommand),
-            Some(cmd) if now_ns > cmd.valid_until_ns => Some(StopReason::StaleCommand),
-            Some(cmd) => match cmd.mode() {
+            Some(Err(reason)) => Some(reason),
+            Some(Ok(cmd)) if now_ns > cmd.valid_until_ns => Some(StopReason::StaleCommand),
+            Some(Ok(cmd)) => match cmd.mode {
+                DriveMode::Drive if cmd.speed < 0.0 => Some(StopReason::NoRearField),
                 DriveMode::Drive => None,
                 DriveMode::Stop => Some(StopReason::Commanded),
                 DriveMode::Emergency => Some(StopReason::Emergency),
@@ -507,5 +626,148 @@ mod tests {
             },
         );
         assert_eq!(out.stop_reason, Some(StopReason::StaleScan));
+    }
+
+    /// Commands at 25 Hz from `make`, for ever.
+    fn sender(mut make: impl FnMut(u64, u64) -> DriveCommand) -> impl FnMut(u64) -> Option<DriveCommand> {
+        let mut seq = 0;
+        move |now| {
+            (now % (40 * MS) == 0).then(|| {
+                seq += 1;
+                make(now, seq)
+            })
+        }
+    }
+
+    #[test]
+    fn a_command_infinite_as_f32_stops_and_never_reaches_the_motors() {
+        // `agv drive 0.2 1e41`: 1e41 is finite as f64, infinite as f32.
+        let mut rig = Rig::new();
+        rig.run(2000, &mut planner(u64::MAX), None, true);
+        let huge = (1e41f64).to_radians() as f32;
+        assert!(huge.is_infinite());
+        let mut bad = sender(|now, seq| DriveCommand {
+            heading_rad: huge,
+            ..drive(now, 0.2, seq)
+        });
+        for _ in 0..200 {
+            let out = rig.run(1, &mut bad, None, true);
+            assert!(out.voltages.left.is_finite() && out.voltages.right.is_finite());
+        }
+        let out = rig.run(2000, &mut bad, None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::InvalidCommand));
+        assert!(out.v.abs() < 1e-3, "stopped: {}", out.v);
+        // And the loop recovers on a sane command: nothing stayed NaN.
+        let out = rig.run(3000, &mut planner(u64::MAX), None, true);
+        assert_eq!(out.stop_reason, None);
+        assert!(out.v > 0.2, "{}", out.v);
+    }
+
+    #[test]
+    fn a_nan_speed_is_no_command() {
+        let mut rig = Rig::new();
+        let mut bad = sender(|now, seq| drive(now, f32::NAN, seq));
+        let out = rig.run(500, &mut bad, None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::InvalidCommand));
+        assert_eq!(out.v_ref, 0.0);
+    }
+
+    #[test]
+    fn a_command_valid_for_an_hour_stops_within_the_cap_after_its_sender_goes() {
+        let mut rig = Rig::new();
+        let mut seq = 0;
+        let mut long = |now: u64| {
+            (now <= 3000 * MS && now % (40 * MS) == 0).then(|| {
+                seq += 1;
+                DriveCommand {
+                    valid_until_ns: now + 3_600_000 * MS,
+                    ..drive(now, 0.25, seq)
+                }
+            })
+        };
+        let out = rig.run(3000, &mut long, None, true);
+        assert_eq!(out.stop_reason, None);
+        // The sender is gone after 3 s: the cap (0.5 s) ends its last command.
+        let cap_ms = LoopConfig::default().max_command_validity_ns / MS;
+        let out = rig.run(cap_ms - 50, &mut long, None, true);
+        assert_eq!(out.stop_reason, None, "still within the cap");
+        let out = rig.run(100, &mut long, None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::StaleCommand));
+    }
+
+    #[test]
+    fn a_command_stamped_in_the_future_is_capped_from_its_arrival() {
+        let mut rig = Rig::new();
+        let mut sent = false;
+        let mut future = |now: u64| {
+            (!std::mem::replace(&mut sent, true)).then(|| DriveCommand {
+                header: Header {
+                    seq: 1,
+                    stamp_ns: now + 3_600_000 * MS,
+                },
+                valid_until_ns: u64::MAX,
+                ..drive(now, 0.25, 1)
+            })
+        };
+        let out = rig.run(600, &mut future, None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::StaleCommand));
+    }
+
+    #[test]
+    fn an_operator_latch_holds_against_fresh_commands_until_released() {
+        use agv_shared::msg::{StopAction, StopSource};
+        let mut rig = Rig::new();
+        rig.run(3000, &mut planner(u64::MAX), None, true);
+        rig.sut.on_stop_request(&StopRequest {
+            source: StopSource::Operator.into(),
+            action: StopAction::Latch.into(),
+            ..StopRequest::default()
+        });
+        // Braking from the next cycle on, at the emergency deceleration.
+        let out = rig.run(1, &mut planner(u64::MAX), None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::OperatorStop));
+        assert!(out.v_ref < 0.25, "{}", out.v_ref);
+        let out = rig.run(3000, &mut planner(u64::MAX), None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::OperatorStop));
+        assert!(out.v.abs() < 1e-3, "{}", out.v);
+        assert_eq!(out.latches, agv_shared::msg::LATCH_OPERATOR);
+        rig.sut.on_stop_request(&StopRequest {
+            source: StopSource::Operator.into(),
+            action: StopAction::Release.into(),
+            ..StopRequest::default()
+        });
+        let out = rig.run(3000, &mut planner(u64::MAX), None, true);
+        assert_eq!(out.stop_reason, None);
+        assert!(out.v > 0.2, "{}", out.v);
+    }
+
+    #[test]
+    fn a_shutdown_latch_cannot_be_released() {
+        use agv_shared::msg::{StopAction, StopSource};
+        let mut rig = Rig::new();
+        rig.run(3000, &mut planner(u64::MAX), None, true);
+        for (source, action) in [
+            (StopSource::Shutdown, StopAction::Latch),
+            (StopSource::Operator, StopAction::Release),
+            (StopSource::Shutdown, StopAction::Release),
+        ] {
+            rig.sut.on_stop_request(&StopRequest {
+                source: source.into(),
+                action: action.into(),
+                ..StopRequest::default()
+            });
+        }
+        let out = rig.run(3000, &mut planner(u64::MAX), None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::Shutdown));
+        assert!(out.v.abs() < 1e-3, "{}", out.v);
+    }
+
+    #[test]
+    fn reversing_is_refused_without_a_rear_field() {
+        let mut rig = Rig::new();
+        let mut back = sender(|now, seq| drive(now, -0.5, seq));
+        let out = rig.run(2000, &mut back, None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::NoRearField));
+        assert!(out.v.abs() < 1e-3, "did not move: {}", out.v);
     }
 }

@@ -72,6 +72,11 @@ impl DriveServo {
         self.right.reset();
     }
 
+    /// The supply voltage each wheel's output is clipped at, V.
+    pub fn supply_v(&self) -> f64 {
+        self.left.supply_v().min(self.right.supply_v())
+    }
+
     /// The kinematics.
     pub fn kinematics(&self) -> &DiffDrive {
         &self.drive

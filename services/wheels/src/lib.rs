@@ -7,6 +7,7 @@ pub mod drive;
 pub mod field;
 pub mod fusion;
 pub mod kinematics;
+pub mod latch;
 pub mod lqr;
 pub mod model;
 pub mod plant;

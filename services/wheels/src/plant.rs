@@ -36,7 +36,10 @@ impl Plant {
     /// `dt` seconds.
     pub fn step(&mut self, left_v: f64, right_v: f64, dt: f64) {
         let limit = self.motor.supply_v;
-        let (ul, ur) = (left_v.clamp(-limit, limit), right_v.clamp(-limit, limit));
+        // A driver applies 0 V for a value that is not a voltage: NaN
+        // survives a clamp and would poison the model for good.
+        let volts = |u: f64| if u.is_finite() { u.clamp(-limit, limit) } else { 0.0 };
+        let (ul, ur) = (volts(left_v), volts(right_v));
         let h = dt / SUBSTEPS as f64;
         for _ in 0..SUBSTEPS {
             let before = self.wheels();

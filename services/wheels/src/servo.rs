@@ -212,6 +212,11 @@ impl WheelServo {
         self.estimate
     }
 
+    /// The supply voltage the output is clipped at, V.
+    pub fn supply_v(&self) -> f64 {
+        self.motor.supply_v
+    }
+
     /// Whether the last output was clipped at the supply.
     pub fn saturated(&self) -> bool {
         self.saturated

@@ -19,6 +19,7 @@ mod motor_command;
 mod motor_feedback;
 mod nav_pose;
 mod scan;
+mod stop_request;
 mod tracks;
 mod wheel_state;
 
@@ -35,8 +36,11 @@ pub use motor_command::MotorCommand;
 pub use motor_feedback::MotorFeedback;
 pub use nav_pose::{NavPose, NavStatus};
 pub use scan::{BeamStatus, SCAN_CAPACITY, ScanFrame};
+pub use stop_request::{StopAction, StopRequest, StopSource};
 pub use tracks::{TRACK_CAPACITY, Track, TrackClass, TrackList, TrackState};
-pub use wheel_state::{JITTER_BUCKET_BOUNDS_NS, JITTER_BUCKETS, StopReason, WheelState};
+pub use wheel_state::{
+    JITTER_BUCKET_BOUNDS_NS, JITTER_BUCKETS, LATCH_OPERATOR, LATCH_SHUTDOWN, StopReason, WheelState,
+};
 
 use core::fmt::Debug;
 use iceoryx2::prelude::ZeroCopySend;
@@ -141,6 +145,7 @@ mod tests {
         assert_layout::<Heartbeat>(80, 8);
         assert_layout::<ClockTick>(40, 8);
         assert_layout::<LauncherState>(1816, 8);
+        assert_layout::<StopRequest>(24, 8);
         assert_eq!(size_of::<Supervised>(), 56);
         assert_eq!(size_of::<Track>(), 128);
         assert_eq!(align_of::<Track>(), 4);
@@ -160,6 +165,7 @@ mod tests {
         assert_eq!(offset_of!(Heartbeat, header), 0);
         assert_eq!(offset_of!(ClockTick, header), 0);
         assert_eq!(offset_of!(LauncherState, header), 0);
+        assert_eq!(offset_of!(StopRequest, header), 0);
     }
 
     #[test]
@@ -177,6 +183,7 @@ mod tests {
             Heartbeat::TYPE_NAME,
             ClockTick::TYPE_NAME,
             LauncherState::TYPE_NAME,
+            StopRequest::TYPE_NAME,
         ];
         for name in names {
             assert!(name.starts_with("agv::"), "{name}");
@@ -228,6 +235,7 @@ mod type_name_tests {
         assert_eq!(iceoryx_name::<Goal>(), Goal::TYPE_NAME);
         assert_eq!(iceoryx_name::<Heartbeat>(), Heartbeat::TYPE_NAME);
         assert_eq!(iceoryx_name::<ClockTick>(), ClockTick::TYPE_NAME);
+        assert_eq!(iceoryx_name::<StopRequest>(), StopRequest::TYPE_NAME);
     }
 
     #[test]

@@ -43,10 +43,25 @@ wire_enum! {
         StaleScan = 6 => "stale_scan",
         /// Motor feedback missing or invalid.
         MotorFeedback = 7 => "motor_feedback",
-        /// The loop is shutting down.
+        /// The loop is shutting down, or the launcher latched its stop.
         Shutdown = 8 => "shutdown",
+        /// An operator's emergency stop is latched (`agv release` ends it).
+        OperatorStop = 9 => "operator_stop",
+        /// The drive command is not finite (e.g. a heading too large for
+        /// f32): ignored, the vehicle stops.
+        InvalidCommand = 10 => "invalid_command",
+        /// Reversing was asked for, and no protective field covers the
+        /// space behind the vehicle.
+        NoRearField = 11 => "no_rear_field",
+        /// The servo produced a voltage that is not finite: 0 V, servo reset.
+        OutputFault = 12 => "output_fault",
     }
 }
+
+/// [`WheelState::latches`] bit: an operator's emergency stop is latched.
+pub const LATCH_OPERATOR: u8 = 1;
+/// [`WheelState::latches`] bit: the launcher's shutdown stop is latched.
+pub const LATCH_SHUTDOWN: u8 = 2;
 
 /// Wheel speeds, voltages and loop timing.
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
@@ -87,8 +102,11 @@ pub struct WheelState {
     pub stop_reason: u8,
     /// 1 while the motors are enabled.
     pub motors_enabled: u8,
+    /// Latched stops: bit 0 an operator's emergency stop, bit 1 the
+    /// launcher's shutdown ([`LATCH_OPERATOR`], [`LATCH_SHUTDOWN`]).
+    pub latches: u8,
     /// Explicit padding.
-    pub _reserved: [u8; 6],
+    pub _reserved: [u8; 5],
 }
 sample!(WheelState, "agv::WheelState.v1", size = 192, align = 8);
 

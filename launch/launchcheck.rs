@@ -1,0 +1,103 @@
+//! Before anything starts: every service of an expanded launch file is
+//! parsed with the real command line (the same `agv run ...` the launcher
+//! will exec), and its name must be the name its heartbeat carries, or the
+//! launcher would wait for a beat that never comes. A typo is exit 1 with
+//! the service and the argument, not five services started and the sixth
+//! restarted until the restart limit.
+use crate::cli::{Cli, Command, RunService};
+use crate::launchfile::{LaunchError, LaunchSpec};
+use clap::Parser;
+use std::path::Path;
+
+/// The heartbeat name of `service`, or why it cannot be supervised.
+fn heartbeat_name(service: &RunService) -> Result<&'static str, &'static str> {
+    Ok(match service {
+        RunService::Record(_) => crate::launchfile::RECORDER,
+        RunService::ScanPattern(_) => "scan-pattern",
+        RunService::SimClock(_) => "sim-clock",
+        RunService::Wheels(_) => "wheels",
+        RunService::Plant(_) => "plant",
+        RunService::Lms151(_) => "lms151",
+        RunService::Lms151Emulator(_) => {
+            return Err("lms151-emulator sends no heartbeat and cannot be supervised; the world serves an LMS-151 in simulation");
+        }
+        RunService::Tracker(_) => "tracker",
+        RunService::Planner(_) => "planner",
+        RunService::World(_) => "world",
+        RunService::Nav200(_) => "nav200",
+        RunService::Nav200Emulator(_) => "nav200-emulator",
+    })
+}
+
+/// Checks every service of `spec` (placeholders already filled in).
+pub fn check(spec: &LaunchSpec, file: &Path, domain: &str) -> Result<(), LaunchError> {
+    for service in &spec.services {
+        let fail = |key: &str, reason: String| LaunchError {
+            file: file.to_owned(),
+            key: format!("service {:?}: {key}", service.name),
+            reason,
+        };
+        let mut argv: Vec<String> = ["agv", "--domain", domain, "--clock", &spec.clock, "run"]
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect();
+        argv.extend(service.run.iter().cloned());
+        if let Some(p) = service.rt_priority {
+            argv.extend(["--rt-priority".to_owned(), p.to_string()]);
+        }
+        let cli = Cli::try_parse_from(&argv).map_err(|e| {
+            // clap's first line names the argument; the rest is usage.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("").trim_start_matches("error: ");
+            fail("run", format!("{first} (in {:?})", service.run))
+        })?;
+        let Command::Run { service: run } = cli.command else {
+            return Err(fail("run", "not a service".to_owned()));
+        };
+        let beats_as = heartbeat_name(&run).map_err(|why| fail("run", why.to_owned()))?;
+        if beats_as != service.name {
+            return Err(fail(
+                "name",
+                format!(
+                    "it runs {:?}, whose heartbeat says {beats_as:?}: the launcher would never hear it; name the service {beats_as:?}",
+                    service.run.first().map_or("", String::as_str)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(text: &str) -> Result<(), LaunchError> {
+        let dir = std::env::temp_dir().join(format!("agv-launchcheck-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let file = dir.join(format!("{}.toml", text.len()));
+        std::fs::write(&file, text).expect("write");
+        let loaded = LaunchSpec::load(&file);
+        let _ = std::fs::remove_file(&file);
+        check(&loaded?, Path::new("t.toml"), "t")
+    }
+
+    #[test]
+    fn a_typo_in_a_run_vector_names_service_and_argument() {
+        let err = spec("[[service]]\nname = \"tracker\"\nrun = [\"tracker\", \"--pose-tolerance-mz\", \"5\"]\n")
+            .unwrap_err();
+        assert!(err.key.contains("tracker"), "{err}");
+        assert!(err.reason.contains("--pose-tolerance-mz"), "{err}");
+        let err = spec("[[service]]\nname = \"wheels\"\nrun = [\"wheels\", \"--start\", \"1,2\"]\n")
+            .unwrap_err();
+        assert!(err.reason.contains("1,2"), "{err}");
+    }
+
+    #[test]
+    fn a_name_that_is_not_the_heartbeat_name_is_refused() {
+        let err = spec("[[service]]\nname = \"track\"\nrun = [\"tracker\"]\n").unwrap_err();
+        assert!(err.key.contains("name"), "{err}");
+        assert!(err.reason.contains("\"tracker\""), "{err}");
+        assert!(spec("[[service]]\nname = \"tracker\"\nrun = [\"tracker\"]\n").is_ok());
+    }
+}

@@ -98,12 +98,7 @@ fn pipeline(scenario: &str, time_scale: &str, watch: Watch, placement: Placement
     let domain = format!("e2e{}", std::process::id());
     let dir = std::env::temp_dir().join(format!("agv-e2e-{domain}"));
     std::fs::create_dir_all(&dir).unwrap();
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let launch_file = private_launch::private_sim_launch(&dir, port, |t| placed(t, placement));
+    let launch_file = private_launch::private_sim_launch(&dir, |t| placed(t, placement));
     let mut child = Command::new(env!("CARGO_BIN_EXE_agv"))
         .args(["--domain", &domain, "launch"])
         .arg(&launch_file)

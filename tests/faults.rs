@@ -12,7 +12,7 @@
 //! The test reads the domain itself (heartbeats, `launcher/state`, the
 //! service's output topic) through its own iceoryx2 node, polling every
 //! millisecond, so the times it prints are measured, not guessed.
-use crate::util::harness::{TestDomain, WATCHDOG, free_port};
+use crate::util::harness::{TestDomain, WATCHDOG};
 use agv_shared::msg::{
     DriveCommand, DriveMode, Heartbeat, LauncherState, MissionState, NavPose, ScanFrame,
     StopReason, TrackList, WheelState,
@@ -25,22 +25,22 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// A mission under test: the launcher, the test's view of the domain.
-struct Mission {
+pub(crate) struct Mission {
     _alone: std::sync::MutexGuard<'static, ()>,
-    domain: TestDomain,
+    pub(crate) domain: TestDomain,
     /// The launcher's stdout, kept open (a dropped reader is a broken pipe
     /// for everything that prints).
     _output: crate::util::harness::Spawned,
     dir: PathBuf,
     report: PathBuf,
-    launcher: u32,
-    node: iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
+    pub(crate) launcher: u32,
+    pub(crate) node: iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
     beats: Subscriber<Heartbeat>,
     state: Subscriber<LauncherState>,
     wheel_states: Subscriber<WheelState>,
     commands: Subscriber<DriveCommand>,
     pids: HashMap<String, u32>,
-    sim_s: f64,
+    pub(crate) sim_s: f64,
     /// Safety reactions seen: (simulated time s, what).
     reactions: Vec<(f64, &'static str)>,
 }
@@ -48,13 +48,13 @@ struct Mission {
 impl Mission {
     /// Launches `scenario` with `launch/sim.toml` on this test's own port
     /// and pty link, `edit` applied to the file's text.
-    fn start(name: &str, scenario: &str, edit: impl Fn(String) -> String) -> Self {
+    pub(crate) fn start(name: &str, scenario: &str, edit: impl Fn(String) -> String) -> Self {
         let alone = crate::util::harness::one_mission_at_a_time();
         let root = env!("CARGO_MANIFEST_DIR");
         let mut domain = TestDomain::new(name);
         let dir = std::env::temp_dir().join(format!("agv-{}", domain.name));
         std::fs::create_dir_all(&dir).unwrap();
-        let file = crate::private_launch::private_sim_launch(&dir, free_port(), edit);
+        let file = crate::private_launch::private_sim_launch(&dir, edit);
         let report = dir.join("report.json");
         let scenario = format!("{root}/tests/scenarios/{scenario}.toml");
         let output = domain.spawn(&[
@@ -91,7 +91,7 @@ impl Mission {
 
     /// Takes in heartbeats: every service's latest pid, the simulated time
     /// (the plant's beats are stamped with it).
-    fn poll(&mut self) {
+    pub(crate) fn poll(&mut self) {
         let (pids, sim_s) = (&mut self.pids, &mut self.sim_s);
         self.beats
             .drain(|b| {
@@ -133,7 +133,7 @@ impl Mission {
     }
 
     /// Polls every millisecond until `done`, bounded.
-    fn until(&mut self, what: &str, limit: Duration, mut done: impl FnMut(&mut Self) -> bool) {
+    pub(crate) fn until(&mut self, what: &str, limit: Duration, mut done: impl FnMut(&mut Self) -> bool) {
         let deadline = Instant::now() + limit;
         loop {
             self.poll();
@@ -145,7 +145,7 @@ impl Mission {
         }
     }
 
-    fn wait_for_sim_time(&mut self, t_s: f64) {
+    pub(crate) fn wait_for_sim_time(&mut self, t_s: f64) {
         self.until(
             &format!("simulated time {t_s} s"),
             Duration::from_secs(120),
@@ -153,7 +153,7 @@ impl Mission {
         );
     }
 
-    fn pid(&mut self, service: &str) -> u32 {
+    pub(crate) fn pid(&mut self, service: &str) -> u32 {
         self.until(&format!("{service} beating"), WATCHDOG, |m| {
             m.pids.contains_key(service)
         });
@@ -167,7 +167,7 @@ impl Mission {
     }
 
     /// Waits for the launcher to finish; its exit code.
-    fn finish(mut self) -> (Option<i32>, Option<Report>) {
+    pub(crate) fn finish(mut self) -> (Option<i32>, Option<Report>) {
         let status = self
             .domain
             .wait_for_exit_within(self.launcher, Duration::from_secs(150));
@@ -179,6 +179,12 @@ impl Mission {
         drop(self.wheel_states);
         drop(self.commands);
         drop(self.node);
+        // The launcher leaves the shared memory alone while this test's node
+        // is alive (it never pulls memory from under a live process); the
+        // test, last out, cleans without force: that fails if any process
+        // of the system still lives.
+        let clean = self.domain.run(&["clean"]);
+        assert!(clean.status.success(), "agv clean: {}", clean.stderr);
         let leftovers = self.domain.leftovers();
         assert!(leftovers.is_empty(), "left in /dev/shm: {leftovers:?}");
         for (name, pid) in &self.pids {

@@ -2,7 +2,7 @@
 //! `launch/sim.toml`) drives a scenario to its goal, exits 0, writes the
 //! run report, and drives the way the in-process reference simulation does
 //! (the thesis' simulation-versus-experiment check, Figs. 5.17-5.21).
-use crate::util::harness::{TestDomain, free_port, one_mission_at_a_time};
+use crate::util::harness::{TestDomain, one_mission_at_a_time};
 use agv_sim::judge::Report;
 use std::time::Duration;
 
@@ -57,7 +57,7 @@ pub fn launch_scenario(
     let root = env!("CARGO_MANIFEST_DIR");
     let dir = std::env::temp_dir().join(format!("agv-mission-{}", d.name));
     std::fs::create_dir_all(&dir).unwrap();
-    let launch_file = crate::private_launch::private_sim_launch(&dir, free_port(), |t| t);
+    let launch_file = crate::private_launch::private_sim_launch(&dir, |t| t);
     let path = format!("{root}/tests/scenarios/{scenario}.toml");
     let report = dir.join("launch.json");
     let mut args = vec![

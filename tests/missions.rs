@@ -18,3 +18,6 @@ mod faults;
 mod mission;
 /// A recording of a launched mission, read back and replayed.
 mod recording;
+/// Stops that must hold during a mission: SIGINT to the launcher, the
+/// operator's latched emergency stop.
+mod stops;

@@ -4,6 +4,8 @@ use agv_sim::Scenario;
 use std::path::Path;
 
 /// Validates `file`; exit 1 with file, key and reason when it is wrong.
+/// After the ok line, whether the reflectors are the default ring, and on
+/// stderr each of [`Scenario::warnings`] as `warning: ...`.
 pub fn run(file: &Path) -> Outcome {
     let s = Scenario::load(file).map_err(exit::config)?;
     let moving = s.obstacles.iter().filter(|o| o.is_moving()).count();
@@ -21,5 +23,16 @@ pub fn run(file: &Path) -> Outcome {
         s.time_limit_s,
         s.seed
     );
+    if s.reflectors_default {
+        println!(
+            "{}: reflectors: none in the file, so the default ring: {} every 12 m, 2 m inside world.bounds",
+            file.display(),
+            s.reflectors.len()
+        );
+    }
+    // Legal but likely to fail a run: said, and still exit 0.
+    for warning in s.warnings() {
+        eprintln!("warning: {warning}");
+    }
     Ok(())
 }

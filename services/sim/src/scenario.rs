@@ -21,7 +21,7 @@ const MAX_SPEED_MPS: f64 = 10.0;
 /// Largest goal tolerance, m.
 const MAX_GOAL_TOLERANCE_M: f64 = 10.0;
 /// Largest heading either way, deg: four turns.
-pub const MAX_HEADING_DEG: f64 = 1440.0;
+const MAX_HEADING_DEG: f64 = 1440.0;
 /// Latest obstacle start_s/stop_s, s: the default stop_s, "never".
 const MAX_OBSTACLE_TIME_S: f64 = 1e9;
 /// Largest 1-sigma range or position noise (LMS-151, NAV-200), m: both
@@ -548,7 +548,12 @@ impl Scenario {
             Some(given) => {
                 let mut out = Vec::with_capacity(given.len());
                 for (i, r) in given.iter().enumerate() {
-                    out.push(position(&fail, text, &format!("reflectors[{i}].at"), &r.at)?);
+                    out.push(position(
+                        &fail,
+                        text,
+                        &format!("reflectors[{i}].at"),
+                        &r.at,
+                    )?);
                 }
                 scenario_check::reflector_layout(&fail, &out)?;
                 out
@@ -602,7 +607,10 @@ fn positive(fail: &Fail<'_>, key: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(fail(key, format!("must be a positive number, got {}", num(v))))
+        Err(fail(
+            key,
+            format!("must be a positive number, got {}", num(v)),
+        ))
     }
 }
 
@@ -654,7 +662,12 @@ fn pair(fail: &Fail<'_>, text: &str, key: &str, list: &RawList) -> Result<[f64; 
 }
 
 /// A `pair` that is a place: within +-`MAX_COORD_M`.
-fn position(fail: &Fail<'_>, text: &str, key: &str, list: &RawList) -> Result<[f64; 2], ScenarioError> {
+fn position(
+    fail: &Fail<'_>,
+    text: &str,
+    key: &str,
+    list: &RawList,
+) -> Result<[f64; 2], ScenarioError> {
     let p = pair(fail, text, key, list)?;
     if p.iter().all(|c| c.abs() <= MAX_COORD_M) {
         Ok(p)
@@ -693,7 +706,7 @@ fn line_of<T>(text: &str, v: &Spanned<T>) -> String {
 /// form when huge or tiny (1e300, not 301 digits).
 pub(crate) fn num(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 || (a >= 1e-4 && a < 1e9) {
+    if v == 0.0 || (1e-4..1e9).contains(&a) {
         format!("{v}")
     } else {
         format!("{v:e}")
@@ -707,7 +720,13 @@ pub(crate) fn pt(p: [f64; 2]) -> String {
 
 /// `[xmin, ymin, xmax, ymax]` for a message.
 pub(crate) fn quad(b: [f64; 4]) -> String {
-    format!("[{}, {}, {}, {}]", num(b[0]), num(b[1]), num(b[2]), num(b[3]))
+    format!(
+        "[{}, {}, {}, {}]",
+        num(b[0]),
+        num(b[1]),
+        num(b[2]),
+        num(b[3])
+    )
 }
 
 fn obstacle(
@@ -812,7 +831,12 @@ fn obstacle(
             }
             let mut points = Vec::with_capacity(raw_points.len());
             for (j, p) in raw_points.iter().enumerate() {
-                points.push(position(fail, text, &format!("obstacles[{i}].path[{j}]"), p)?);
+                points.push(position(
+                    fail,
+                    text,
+                    &format!("obstacles[{i}].path[{j}]"),
+                    p,
+                )?);
             }
             let speed = o
                 .speed
@@ -959,7 +983,10 @@ mod tests {
     fn rejects(text: &str, key: &str, reason: &str) {
         let e = err(text);
         assert_eq!(e.key, key, "{e}\n---\n{text}");
-        assert!(e.reason.contains(reason), "{e:?} lacks {reason:?}\n---\n{text}");
+        assert!(
+            e.reason.contains(reason),
+            "{e:?} lacks {reason:?}\n---\n{text}"
+        );
     }
 
     #[test]
@@ -1094,7 +1121,7 @@ mod tests {
         rejects(
             "format = 1\nname = \"m\"\n[agv]\nstart = [0.0, -1.0]\ngoal = [0.0, 1.0]\n[world]\nbounds = [-3.0, -5.0, 3.0, 5.0]\n",
             "reflectors",
-            "the default ring for world.bounds [-3, -5, 3, 5] has 2",
+            "absent, and the default ring for world.bounds [-3, -5, 3, 5] will not do: 2 reflectors; the NAV-200 needs at least 3; give [[reflectors]]",
         );
         // Off a line by more than the criterion: accepted.
         parse(&format!(
@@ -1112,7 +1139,10 @@ mod tests {
     #[test]
     fn a_start_or_goal_in_an_obstacle_or_outside_the_hall_is_rejected() {
         let disc = |c: [f64; 2], r: f64| {
-            format!("[[obstacles]]\nshape = \"disc\"\ncenter = [{:?}, {:?}]\nradius = {r:?}\n", c[0], c[1])
+            format!(
+                "[[obstacles]]\nshape = \"disc\"\ncenter = [{:?}, {:?}]\nradius = {r:?}\n",
+                c[0], c[1]
+            )
         };
         let boxed = |c: [f64; 2], size: [f64; 2]| {
             format!(
@@ -1158,7 +1188,11 @@ mod tests {
             "{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [10.0, 2.0]\nsize = [6.0, 0.2]\nheading_deg = 90.0\n"
         ));
         assert_eq!(e.key, "agv.goal", "{e}");
-        assert!(e.reason.contains("inside obstacles[0] (box 6 x 0.2 m at [10, 2], heading 90 deg)"), "{e}");
+        assert!(
+            e.reason
+                .contains("inside obstacles[0] (box 6 x 0.2 m at [10, 2], heading 90 deg)"),
+            "{e}"
+        );
         parse(&format!(
             "{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [10.0, 2.0]\nsize = [6.0, 0.2]\n"
         ))
@@ -1204,7 +1238,13 @@ mod tests {
 
     #[test]
     fn absurd_headings_are_rejected() {
-        let heading = |v: &str| minimal("goal = [10.0, 0.0]", &format!("goal = [10.0, 0.0]\nstart_heading_deg = {v}"), "");
+        let heading = |v: &str| {
+            minimal(
+                "goal = [10.0, 0.0]",
+                &format!("goal = [10.0, 0.0]\nstart_heading_deg = {v}"),
+                "",
+            )
+        };
         let reason = "must be finite and within +-1440 deg";
         rejects(&heading("1e12"), "agv.start_heading_deg", reason);
         rejects(&heading("1e12"), "agv.start_heading_deg", "got 1e12");
@@ -1214,7 +1254,9 @@ mod tests {
         let s = parse(&heading("-1440.0")).expect("four turns");
         assert!((s.start_heading_rad + 8.0 * core::f64::consts::PI).abs() < 1e-9);
         let obstacle = |v: &str| {
-            format!("{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 5.0]\nsize = [1.0, 1.0]\nheading_deg = {v}\n")
+            format!(
+                "{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 5.0]\nsize = [1.0, 1.0]\nheading_deg = {v}\n"
+            )
         };
         rejects(&obstacle("1e12"), "obstacles[0].heading_deg", reason);
         rejects(&obstacle("-inf"), "obstacles[0].heading_deg", reason);
@@ -1227,10 +1269,16 @@ mod tests {
         let agv = |line: &str| format!("{MINIMAL}{line}\n");
         let sensors = |line: &str| format!("{MINIMAL}[sensors]\n{line}\n");
         let obstacle = |lines: &str| {
-            format!("{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5.0, 5.0]\nradius = 0.3\n{lines}\n")
+            format!(
+                "{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5.0, 5.0]\nradius = 0.3\n{lines}\n"
+            )
         };
         let cases: Vec<(String, &str, &str)> = vec![
-            (top("time_limit_s = 1e300"), "time_limit_s", "at most 86400 s (a day), got 1e300"),
+            (
+                top("time_limit_s = 1e300"),
+                "time_limit_s",
+                "at most 86400 s (a day), got 1e300",
+            ),
             (top("time_limit_s = nan"), "time_limit_s", "positive"),
             (top("seed = -1"), "seed", "zero or positive, got -1"),
             (
@@ -1238,8 +1286,16 @@ mod tests {
                 "agv.cruise_speed",
                 "at most 10 m/s",
             ),
-            (agv("max_speed = 11.0"), "agv.max_speed", "at most 10 m/s, got 11"),
-            (agv("goal_tolerance = 1e300"), "agv.goal_tolerance", "at most 10 m"),
+            (
+                agv("max_speed = 11.0"),
+                "agv.max_speed",
+                "at most 10 m/s, got 11",
+            ),
+            (
+                agv("goal_tolerance = 1e300"),
+                "agv.goal_tolerance",
+                "at most 10 m",
+            ),
             (
                 minimal("start = [0.0, 0.0]", "start = [1e300, 0.0]", ""),
                 "agv.start",
@@ -1250,15 +1306,31 @@ mod tests {
                 "agv.goal",
                 "non-finite",
             ),
-            (sensors("lms_range_noise_m = 1e300"), "sensors.lms_range_noise_m", "at most 1 m"),
-            (sensors("nav_position_noise_m = 2.0"), "sensors.nav_position_noise_m", "at most 1 m"),
+            (
+                sensors("lms_range_noise_m = 1e300"),
+                "sensors.lms_range_noise_m",
+                "at most 1 m",
+            ),
+            (
+                sensors("nav_position_noise_m = 2.0"),
+                "sensors.nav_position_noise_m",
+                "at most 1 m",
+            ),
             (
                 sensors("nav_heading_noise_deg = 1e300"),
                 "sensors.nav_heading_noise_deg",
                 "at most 10 deg",
             ),
-            (sensors("encoder_noise = 1e300"), "sensors.encoder_noise", "at most 1"),
-            (sensors("lms_range_noise_m = -0.1"), "sensors.lms_range_noise_m", "zero or positive"),
+            (
+                sensors("encoder_noise = 1e300"),
+                "sensors.encoder_noise",
+                "at most 1",
+            ),
+            (
+                sensors("lms_range_noise_m = -0.1"),
+                "sensors.lms_range_noise_m",
+                "zero or positive",
+            ),
             (
                 sensors("lms_max_range_m = 1e300"),
                 "sensors.lms_max_range_m",
@@ -1275,21 +1347,31 @@ mod tests {
                 "within +-10000 m",
             ),
             (
-                format!("{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5.0, 5.0]\nradius = 1e300\n"),
+                format!(
+                    "{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5.0, 5.0]\nradius = 1e300\n"
+                ),
                 "obstacles[0].radius",
                 "at most 10000 m",
             ),
             (
-                format!("{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 5.0]\nsize = [1e300, 1.0]\n"),
+                format!(
+                    "{MINIMAL}[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 5.0]\nsize = [1e300, 1.0]\n"
+                ),
                 "obstacles[0].size",
                 "at most 10000 m",
             ),
             (
-                format!("{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5e300, 5.0]\nradius = 0.3\n"),
+                format!(
+                    "{MINIMAL}[[obstacles]]\nshape = \"disc\"\ncenter = [5e300, 5.0]\nradius = 0.3\n"
+                ),
                 "obstacles[0].center",
                 "within +-10000 m",
             ),
-            (obstacle("velocity = [1e300, 0.0]"), "obstacles[0].velocity", "at most 10 m/s"),
+            (
+                obstacle("velocity = [1e300, 0.0]"),
+                "obstacles[0].velocity",
+                "at most 10 m/s",
+            ),
             (
                 obstacle("path = [[5.0, 6.0]]\nspeed = 1e300"),
                 "obstacles[0].speed",
@@ -1325,25 +1407,52 @@ mod tests {
 
     #[test]
     fn warns_when_no_nav_fix_is_possible_on_the_straight_route() {
-        assert_eq!(parse(&format!("{MINIMAL}{REFLECTORS}")).expect("ok").warnings(), Vec::<String>::new());
+        assert_eq!(
+            parse(&format!("{MINIMAL}{REFLECTORS}"))
+                .expect("ok")
+                .warnings(),
+            Vec::<String>::new()
+        );
         assert_eq!(parse(MINIMAL).expect("ok").warnings(), Vec::<String>::new());
         // All 40 m or more from the route: out of the NAV-200's 28.5 m.
         let far = "[[reflectors]]\nat = [0.0, 40.0]\n[[reflectors]]\nat = [10.0, 40.0]\n[[reflectors]]\nat = [0.0, -40.0]\n";
         let w = parse(&format!("{MINIMAL}{far}")).expect("legal").warnings();
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].starts_with("reflectors: no NAV-200 fix anywhere on the straight route"), "{w:?}");
+        assert!(
+            w[0].starts_with("reflectors: no NAV-200 fix anywhere on the straight route"),
+            "{w:?}"
+        );
         // In range, but a long rack hides the two on its far side.
         let rack = "[[obstacles]]\nshape = \"box\"\ncenter = [5.0, 4.0]\nsize = [50.0, 0.4]\n";
-        let w = parse(&format!("{MINIMAL}{REFLECTORS}{rack}")).expect("legal").warnings();
+        let w = parse(&format!("{MINIMAL}{REFLECTORS}{rack}"))
+            .expect("legal")
+            .warnings();
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("no NAV-200 fix anywhere") && w[0].contains("line of sight"), "{w:?}");
-        // Three near the start only: the last part of a 36 m route has none.
+        assert!(
+            w[0].contains("no NAV-200 fix anywhere") && w[0].contains("line of sight"),
+            "{w:?}"
+        );
+        // Three near the start only: the last 15 m of a 36 m route have
+        // none, but a gap is dead-reckoned through: no warning.
         let near = "[[reflectors]]\nat = [-5.0, 5.0]\n[[reflectors]]\nat = [-5.0, -5.0]\n[[reflectors]]\nat = [-8.0, 0.0]\n";
-        let text = format!("{}{near}", MINIMAL.replace("goal = [10.0, 0.0]", "goal = [36.0, 0.0]"));
+        let text = format!(
+            "{}{near}",
+            MINIMAL.replace("goal = [10.0, 0.0]", "goal = [36.0, 0.0]")
+        );
+        assert_eq!(
+            parse(&text).expect("legal").warnings(),
+            Vec::<String>::new()
+        );
+        // Moved on so that the start is out of their range too: none anywhere.
+        let text = format!(
+            "{}{near}",
+            MINIMAL
+                .replace("start = [0.0, 0.0]", "start = [21.0, 0.0]")
+                .replace("goal = [10.0, 0.0]", "goal = [36.0, 0.0]")
+        );
         let w = parse(&text).expect("legal").warnings();
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].starts_with("reflectors: no NAV-200 fix on about "), "{w:?}");
-        assert!(w[0].contains("of the 36.0 m straight route"), "{w:?}");
+        assert!(w[0].contains("(15.0 m): at every point of it fewer than 3 of the 3 reflectors are within 1.2-28.5 m"), "{w:?}");
     }
 
     #[test]
@@ -1361,7 +1470,10 @@ mod tests {
     #[test]
     fn every_repo_scenario_loads() {
         let mut seen = 0;
-        for entry in std::fs::read_dir(scenarios_dir()).expect("tests/scenarios").flatten() {
+        for entry in std::fs::read_dir(scenarios_dir())
+            .expect("tests/scenarios")
+            .flatten()
+        {
             let path = entry.path();
             if path.extension().is_some_and(|e| e == "toml") {
                 let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));

@@ -52,7 +52,7 @@ pub(crate) fn reflector_layout(
         return Err(fail(
             "reflectors",
             format!(
-                "{} reflector{}; the NAV-200 needs at least {NAV_MIN_REFLECTORS} (omit the key for the default ring)",
+                "{} reflector{}; the NAV-200 needs at least {NAV_MIN_REFLECTORS}",
                 reflectors.len(),
                 if reflectors.len() == 1 { "" } else { "s" }
             ),
@@ -96,9 +96,8 @@ pub(crate) fn default_ring(
         fail(
             "reflectors",
             format!(
-                "absent, and the default ring for world.bounds {} has {} reflector(s): {}; give [[reflectors]]",
+                "absent, and the default ring for world.bounds {} will not do: {}; give [[reflectors]]",
                 quad(bounds),
-                ring.len(),
                 e.reason
             ),
         )
@@ -149,7 +148,10 @@ fn distance_to(p: [f64; 2], center: [f64; 2], shape: Shape) -> f64 {
 
 /// Distance from `p` (inside the bounds) to the nearest wall, m.
 fn wall_distance(p: [f64; 2], b: [f64; 4]) -> f64 {
-    (p[0] - b[0]).min(b[2] - p[0]).min(p[1] - b[1]).min(b[3] - p[1])
+    (p[0] - b[0])
+        .min(b[2] - p[0])
+        .min(p[1] - b[1])
+        .min(b[3] - p[1])
 }
 
 /// "box 2 x 6 m at [-18, 3], heading 30 deg", "disc r 0.3 m at [0, -6],
@@ -317,8 +319,8 @@ impl Scenario {
     /// What is legal but will likely make a run fail, one `key: reason`
     /// each; empty when nothing stands out:
     ///
-    /// - no NAV-200 fix on (part of) the straight route start -> goal: at
-    ///   points every 0.5 m along it, outside static obstacles, fewer than
+    /// - no NAV-200 fix anywhere on the straight route start -> goal: at
+    ///   every point 0.5 m apart along it, outside static obstacles, fewer than
     ///   3 reflectors at 1.2-28.5 m with a line of sight past the static
     ///   obstacles (the ray caster's; walls and moving obstacles are not
     ///   counted as blocking). The simulated NAV-200 itself looks at range
@@ -355,8 +357,7 @@ impl Scenario {
         let (a, b) = (self.start, self.goal);
         let length = (b[0] - a[0]).hypot(b[1] - a[1]);
         let n = ((length / ROUTE_SAMPLE_M).ceil() as usize).max(1);
-        let step = length / n as f64;
-        let (mut free, mut blind) = (0usize, Vec::new());
+        let (mut free, mut blind) = (0usize, 0usize);
         for k in 0..=n {
             let f = k as f64 / n as f64;
             let p = [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f];
@@ -369,28 +370,20 @@ impl Scenario {
             }
             free += 1;
             if self.visible_reflectors(&sight, p) < NAV_MIN_REFLECTORS {
-                blind.push(p);
+                blind += 1;
             }
         }
-        let (first, last) = (blind.first()?, blind.last()?);
-        let why = format!(
-            "fewer than {NAV_MIN_REFLECTORS} of the {} reflectors are within {NAV_MIN_RANGE_M}-{NAV_MAX_RANGE_M} m in line of sight",
+        // A gap on the way is not hopeless: the fusion dead-reckons
+        // through it (and the simulated device sees through obstacles).
+        if free == 0 || blind < free {
+            return None;
+        }
+        Some(format!(
+            "reflectors: no NAV-200 fix anywhere on the straight route from agv.start {} to agv.goal {} ({length:.1} m): at every point of it fewer than {NAV_MIN_REFLECTORS} of the {} reflectors are within {NAV_MIN_RANGE_M}-{NAV_MAX_RANGE_M} m in line of sight; the vehicle would drive on dead reckoning alone",
+            pt(a),
+            pt(b),
             self.reflectors.len()
-        );
-        Some(if blind.len() == free {
-            format!(
-                "reflectors: no NAV-200 fix anywhere on the straight route from agv.start {} to agv.goal {} ({length:.1} m): {why} at every point of it; the vehicle would drive on dead reckoning alone",
-                pt(a),
-                pt(b)
-            )
-        } else {
-            format!(
-                "reflectors: no NAV-200 fix on about {:.1} m of the {length:.1} m straight route from agv.start to agv.goal, between {} and {}: {why} there",
-                blind.len() as f64 * step,
-                pt(round_cm(*first)),
-                pt(round_cm(*last))
-            )
-        })
+        ))
     }
 
     fn time_warning(&self) -> Option<String> {
@@ -405,9 +398,4 @@ impl Scenario {
             )
         })
     }
-}
-
-/// A point rounded to cm, for messages.
-fn round_cm(p: [f64; 2]) -> [f64; 2] {
-    [(p[0] * 100.0).round() / 100.0, (p[1] * 100.0).round() / 100.0]
 }

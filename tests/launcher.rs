@@ -225,15 +225,17 @@ fn a_dependency_that_never_comes_up_ends_the_launch() {
 clock = "wall"
 shutdown_timeout_ms = 1000
 
+# Its arguments parse (the launcher checks that before starting anything);
+# it fails when it runs: the scenario file is not there.
 [[service]]
-name = "broken"
-run = ["scan-pattern", "--rate-hz", "0"]
+name = "world"
+run = ["world", "--scenario", "/nonexistent/agv-scenario.toml"]
 restart = "never"
 
 [[service]]
-name = "dependant"
+name = "scan-pattern"
 run = ["scan-pattern"]
-after = ["broken"]
+after = ["world"]
 "#,
     )
     .expect("launch file");
@@ -244,7 +246,7 @@ after = ["broken"]
     assert_eq!(out.status.code(), Some(2), "{}", out.stderr);
     assert!(
         out.stderr
-            .contains("dependant cannot start: broken stopped for good"),
+            .contains("scan-pattern cannot start: world stopped for good"),
         "{}",
         out.stderr
     );

@@ -19,6 +19,20 @@ pub struct Context {
     /// The run's clock.
     pub clock: RunClock,
     stopping: AtomicBool,
+    /// Last field: dropped after the node and the clock's subscriber.
+    _leave: Option<LeaveClean>,
+}
+
+/// A tool that found no domain leaves none behind: on drop, once its own
+/// node is gone, the domain is removed again unless a live process has
+/// joined it meanwhile.
+struct LeaveClean(Domain);
+
+impl Drop for LeaveClean {
+    fn drop(&mut self) {
+        // InUse: someone else started meanwhile; theirs now.
+        let _ = self.0.clean(false);
+    }
 }
 
 impl Context {
@@ -27,6 +41,19 @@ impl Context {
     /// step and should not have to wake every reader.
     pub fn open(common: &Common, node_name: &str) -> Result<Self, Failure> {
         Self::join(common, node_name, false)
+    }
+
+    /// Like [`Context::open`] for a tool that only looks or asks (`status`,
+    /// `topics`, `echo`, `hz`, `goal`, `drive`): if the domain did not exist,
+    /// it is removed again when the tool ends (nothing left in /dev/shm).
+    pub fn open_tool(common: &Common, node_name: &str) -> Result<Self, Failure> {
+        let domain = Domain::new(&common.domain).map_err(exit::config)?;
+        let existed = domain.root_dir().exists();
+        let mut ctx = Self::join(common, node_name, false)?;
+        if !existed {
+            ctx._leave = Some(LeaveClean(domain));
+        }
+        Ok(ctx)
     }
 
     /// Like [`Context::open`], but a simulated clock's subscriber listens
@@ -58,6 +85,7 @@ impl Context {
             node,
             clock,
             stopping: AtomicBool::new(false),
+            _leave: None,
         })
     }
 

@@ -5,6 +5,9 @@
 /// Test domains, child processes and their output.
 mod util;
 
+/// Bad values through every command, scenario key and launch-file key:
+/// exit 1 naming the input, no panic, nothing started or left behind.
+mod adversarial;
 /// Scan samples between processes: every field intact, publisher crash and
 /// takeover, no leftovers.
 mod ipc;
@@ -21,6 +24,8 @@ mod nav200;
 mod plot;
 /// The reference simulation (`agv sim`) on the thesis scenarios and ours.
 mod sim;
+/// Fail-safe behaviour of real processes under bad input (issue #14).
+mod safety;
 /// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.
 mod tools;
 /// The tracker at the end of the whole sensor chain, scored by the world.

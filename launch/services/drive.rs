@@ -27,7 +27,7 @@ pub fn run(common: &Common, args: &DriveArgs) -> Outcome {
             },
         );
     }
-    let ctx = Context::open(common, "agv-drive")?;
+    let ctx = Context::open_tool(common, "agv-drive")?;
     let mut commands = Publisher::new(&ctx.node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
     let mode = match args.mode {
         DriveModeArg::Drive => DriveMode::Drive,

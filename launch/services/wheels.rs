@@ -129,6 +129,7 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
         "wheel loop running"
     );
 
+    let rt_degraded = !setup.warnings.is_empty();
     let mut timer = PeriodicTimer::new(PERIOD_NS, MonotonicClock::now_ns());
     let mut latest = Latest::default();
     let mut cycles = 0u64;
@@ -177,6 +178,7 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
                 &out,
                 now,
                 [cycles, cycle_allocations, cycle_time_max_ns],
+                rt_degraded,
             );
             if published.is_err() {
                 errors += 1;
@@ -275,6 +277,7 @@ fn publish_state(
     out: &Output,
     now: Stamp,
     [cycles, cycle_allocations, cycle_time_max_ns]: [u64; 3],
+    rt_degraded: bool,
 ) -> Result<(), TransportError> {
     ports.state.publish(
         WheelState {
@@ -292,6 +295,7 @@ fn publish_state(
             stop_reason: out.stop_reason.unwrap_or(StopReason::None).into(),
             motors_enabled: u8::from(out.enabled),
             latches: out.latches,
+            rt_degraded: u8::from(rt_degraded),
             ..WheelState::default()
         },
         now,

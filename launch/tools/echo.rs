@@ -17,7 +17,7 @@ const HUMAN_ARRAY_ITEMS: usize = 8;
 
 /// Prints samples of `args.topic` until `--count`, `--timeout` or a signal.
 pub fn run(common: &Common, args: &EchoArgs) -> Outcome {
-    let ctx = Context::open(common, "agv-echo")?;
+    let ctx = Context::open_tool(common, "agv-echo")?;
     topics::visit(&args.topic, Echo { ctx: &ctx, args })
         .unwrap_or_else(|| Err(unknown_topic(&args.topic)))
 }

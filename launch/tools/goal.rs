@@ -18,7 +18,7 @@ pub fn run(common: &Common, args: &GoalArgs) -> Outcome {
             "the goal must be finite numbers"
         )));
     }
-    let ctx = Context::open(common, "agv-goal")?;
+    let ctx = Context::open_tool(common, "agv-goal")?;
     let mut goals = Publisher::new(&ctx.node, &topics::GOAL).map_err(exit::runtime)?;
     let deadline = Instant::now() + args.wait;
     // Our own node has no subscriber on it: any subscriber is a listener.

@@ -17,7 +17,7 @@ const REPORT_PERIOD: Duration = Duration::from_secs(1);
 
 /// Prints the rate of `args.topic` once a second.
 pub fn run(common: &Common, args: &HzArgs) -> Outcome {
-    let ctx = Context::open(common, "agv-hz")?;
+    let ctx = Context::open_tool(common, "agv-hz")?;
     topics::visit(&args.topic, Hz { ctx: &ctx, args })
         .unwrap_or_else(|| Err(unknown_topic(&args.topic)))
 }

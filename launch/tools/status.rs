@@ -7,7 +7,10 @@ use crate::cli::{Common, StatusArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::MonotonicClock;
-use agv_shared::msg::{Heartbeat, LauncherState, ServiceState, Supervised, SupervisedPhase};
+use agv_shared::msg::{
+    Heartbeat, LATCH_OPERATOR, LATCH_SHUTDOWN, LauncherState, ServiceState, Supervised,
+    SupervisedPhase, WheelState,
+};
 use agv_shared::topics;
 use agv_shared::transport::Subscriber;
 use serde::Serialize;
@@ -34,10 +37,13 @@ struct ServiceLine {
 
 /// Listens for heartbeats and prints one line per service.
 pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
-    let ctx = Context::open(common, "agv-status")?;
+    let ctx = Context::open_tool(common, "agv-status")?;
     let beats = Subscriber::polling(&ctx.node, &topics::HEARTBEAT).map_err(exit::runtime)?;
     let supervision =
         Subscriber::polling(&ctx.node, &topics::LAUNCHER_STATE).map_err(exit::runtime)?;
+    let wheel_states =
+        Subscriber::polling(&ctx.node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
+    let mut wheels: Option<WheelState> = None;
     let mut latest: BTreeMap<String, Heartbeat> = BTreeMap::new();
     let mut launcher: Option<LauncherState> = None;
     let until = Instant::now() + LISTEN;
@@ -49,6 +55,9 @@ pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
             .map_err(exit::runtime)?;
         if let Some(s) = supervision.poll_latest().map_err(exit::runtime)? {
             launcher = Some(s);
+        }
+        if let Some(w) = wheel_states.poll_latest().map_err(exit::runtime)? {
+            wheels = Some(w);
         }
         if !ctx.keep_running(Duration::from_millis(10)) {
             break;
@@ -104,6 +113,7 @@ pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
                 "escalated": launcher.map(|s| s.escalated != 0),
             })),
             "services": services,
+            "wheels": wheels.as_ref().map(safety_json),
         });
         println!("{doc}");
     } else if lines.is_empty() {
@@ -126,8 +136,45 @@ pub fn run(common: &Common, args: &StatusArgs) -> Outcome {
                 l.name, l.pid, l.state, age, l.cycles, l.errors, restarts
             );
         }
+        if let Some(w) = &wheels {
+            let v = safety_json(w);
+            println!(
+                "wheels: stop reason {}, latched stops {}, real time {}",
+                v["stop_reason"].as_str().unwrap_or("?"),
+                v["latched"]
+                    .as_array()
+                    .filter(|a| !a.is_empty())
+                    .map_or("none".to_owned(), |a| a
+                        .iter()
+                        .filter_map(|x| x.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")),
+                if w.rt_degraded != 0 {
+                    "DEGRADED (--allow-degraded-rt)"
+                } else {
+                    "as configured"
+                }
+            );
+        }
     }
     Ok(())
+}
+
+/// The wheel loop's safety state for `agv status`.
+fn safety_json(w: &WheelState) -> serde_json::Value {
+    let mut latched = Vec::new();
+    if w.latches & LATCH_OPERATOR != 0 {
+        latched.push("operator");
+    }
+    if w.latches & LATCH_SHUTDOWN != 0 {
+        latched.push("shutdown");
+    }
+    serde_json::json!({
+        "stop_reason": w.stop_reason().map_or("invalid", |r| r.as_str()),
+        "latched": latched,
+        "rt_degraded": w.rt_degraded != 0,
+        "motors_enabled": w.motors_enabled != 0,
+    })
 }
 
 fn phase_name(entry: &Supervised) -> String {

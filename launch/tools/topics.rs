@@ -29,7 +29,7 @@ impl TopicVisitor for Probe<'_> {
 pub fn run(common: &Common, args: &TopicsArgs) -> Outcome {
     // Creating the node sweeps dead nodes first, so a crashed publisher is
     // not listed as live.
-    let ctx = Context::open(common, "agv-topics")?;
+    let ctx = Context::open_tool(common, "agv-topics")?;
     let mut lines = Vec::new();
     for name in topics::ALL {
         let Some(found) = topics::visit(name, Probe(&ctx.node)) else {

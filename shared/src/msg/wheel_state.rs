@@ -105,8 +105,11 @@ pub struct WheelState {
     /// Latched stops: bit 0 an operator's emergency stop, bit 1 the
     /// launcher's shutdown ([`LATCH_OPERATOR`], [`LATCH_SHUTDOWN`]).
     pub latches: u8,
+    /// 1 when the loop runs without the real-time set-up it asked for
+    /// (SCHED_FIFO, mlockall, CPU pinning): `--allow-degraded-rt`.
+    pub rt_degraded: u8,
     /// Explicit padding.
-    pub _reserved: [u8; 5],
+    pub _reserved: [u8; 4],
 }
 sample!(WheelState, "agv::WheelState.v1", size = 192, align = 8);
 

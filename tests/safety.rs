@@ -1,0 +1,1 @@
+//! Fail-safe behaviour of real processes under bad input (issue #14).

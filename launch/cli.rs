@@ -409,8 +409,8 @@ pub struct WheelsArgs {
     /// CAP_SYS_NICE or root).
     #[arg(long, value_parser = clap::value_parser!(i32).range(1..=99))]
     pub rt_priority: Option<i32>,
-    /// Pin the loop to this CPU.
-    #[arg(long)]
+    /// Pin the loop to this CPU (one of this machine's online CPUs).
+    #[arg(long, value_parser = online_cpu)]
     pub cpu: Option<usize>,
     /// Hold /dev/cpu_dma_latency at this many microseconds while running
     /// (as cyclictest does, at 0): the CPUs stay out of deep idle states,
@@ -612,6 +612,19 @@ pub fn duration_in(
 /// A duration (as [`parse_duration`]) of at most `MAX_MS` milliseconds.
 pub fn bounded_duration<const MAX_MS: u64>(text: &str) -> Result<Duration, String> {
     duration_in(0.0, MAX_MS as f64 / 1000.0)(text)
+}
+
+/// A CPU number this machine has online.
+fn online_cpu(text: &str) -> Result<usize, String> {
+    // SAFETY: plain libc query.
+    let online = usize::try_from(unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) }).unwrap_or(1);
+    match text.trim().parse::<usize>() {
+        Ok(cpu) if cpu < online => Ok(cpu),
+        _ => Err(format!(
+            "{text:?} is not an online CPU (this machine has CPUs 0 to {})",
+            online.saturating_sub(1)
+        )),
+    }
 }
 
 /// The range of `--max-command-validity`.

@@ -65,6 +65,9 @@ impl Context {
 
     fn join(common: &Common, node_name: &str, wake_on_ticks: bool) -> Result<Self, Failure> {
         let domain = Domain::new(&common.domain).map_err(exit::config)?;
+        // A directory another user owns or may write is bad configuration
+        // (exit 1), not a fault of the run.
+        domain.ensure_root().map_err(exit::config)?;
         let node = domain
             .node(node_name)
             .with_context(|| format!("joining domain {}", domain.name()))

@@ -158,7 +158,11 @@ pub fn cpu_set(cpu: usize) -> libc::cpu_set_t {
     // SAFETY: cpu_set_t is plain data; CPU_SET bounds-checks against its size.
     unsafe {
         let mut set: libc::cpu_set_t = core::mem::zeroed();
-        libc::CPU_SET(cpu, &mut set);
+        // A CPU beyond the set's bits stays an empty set (the kernel
+        // refuses it, EINVAL) instead of indexing out of bounds.
+        if cpu < 8 * core::mem::size_of::<libc::cpu_set_t>() {
+            libc::CPU_SET(cpu, &mut set);
+        }
         set
     }
 }

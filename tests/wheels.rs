@@ -139,3 +139,73 @@ fn lost_motor_feedback_is_reported() {
     });
     assert_eq!(s.motors_enabled, 0);
 }
+
+/// `agv drive 0.2 1e41`: the heading is finite as f64 and infinite as f32.
+/// The wheel loop refuses the command (stops, says why), never puts a
+/// non-finite voltage out, and drives normally on the next sane command:
+/// nothing stayed NaN in the loop or the plant.
+#[test]
+fn a_command_infinite_as_f32_stops_and_leaves_nothing_nan() {
+    let mut v = vehicle("wheels-inf", "10");
+    let bad = v
+        .sut
+        .spawn(&["--clock", "sim", "drive", "0.2", "1e41", "--duration", "2s"]);
+    let s = wait_for(&v, "the refusal", |s| reason(s) == StopReason::InvalidCommand);
+    assert!(s.voltage_v.iter().all(|u| u.is_finite() && u.abs() <= 24.0), "{s:?}");
+    for _ in 0..50 {
+        let s: WheelState = serde_json::from_str(&v.states.next_line()).expect("state");
+        assert!(
+            s.voltage_v.iter().chain(&s.wheel_radps).all(|x| x.is_finite()),
+            "{s:?}"
+        );
+    }
+    v.sut.wait_for_exit(bad.pid);
+    v.sut.spawn(&["--clock", "sim", "drive", "0.25", "0"]);
+    wait_for(&v, "cruise speed after the bad command", at_cruise);
+}
+
+/// A command that claims to be valid for 10 s stops the vehicle within the
+/// wheel loop's cap (0.5 s by default) once its sender has gone.
+#[test]
+fn a_long_validity_is_capped_after_the_sender_goes() {
+    let mut v = vehicle("wheels-cap", "10");
+    let commands = v.sut.spawn(&["echo", "drive/command", "--json"]);
+    let sender = v.sut.spawn(&[
+        "--clock",
+        "sim",
+        "drive",
+        "0.25",
+        "0",
+        "--valid-for",
+        "10s",
+        "--duration",
+        "2s",
+    ]);
+    wait_for(&v, "cruise speed", at_cruise);
+    v.sut.wait_for_exit(sender.pid);
+    let stale = wait_for(&v, "a stop for the stale command", |s| {
+        reason(s) == StopReason::StaleCommand
+    });
+    let mut last_command_ns = 0;
+    while let Ok(line) = commands.lines.try_recv() {
+        let c: agv_shared::msg::DriveCommand = serde_json::from_str(&line).expect("command");
+        last_command_ns = last_command_ns.max(c.header.stamp_ns);
+    }
+    assert!(last_command_ns > 0, "the echo saw the commands");
+    let after_s = (stale.header.stamp_ns - last_command_ns) as f64 * 1e-9;
+    eprintln!("stale {after_s:.3} s after the last command (validity 10 s, cap 0.5 s)");
+    assert!(
+        (0.45..=0.6).contains(&after_s),
+        "stopped {after_s:.3} s after the last command"
+    );
+}
+
+/// Reversing is refused: the front scanner's field does not cover the
+/// space behind the vehicle.
+#[test]
+fn reversing_is_refused_without_a_rear_field() {
+    let mut v = vehicle("wheels-reverse", "10");
+    v.sut.spawn(&["--clock", "sim", "drive", "-0.5", "0"]);
+    let s = wait_for(&v, "the refusal", |s| reason(s) == StopReason::NoRearField);
+    assert!(s.v_mps.abs() < 0.002, "{s:?}");
+}

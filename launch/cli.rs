@@ -604,7 +604,9 @@ pub fn duration_in(
         if (lo_s..=hi_s).contains(&d.as_secs_f64()) {
             Ok(d)
         } else {
-            Err(format!("{text:?} is not a duration from {lo_s} s to {hi_s} s"))
+            Err(format!(
+                "{text:?} is not a duration from {lo_s} s to {hi_s} s"
+            ))
         }
     }
 }

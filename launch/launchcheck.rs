@@ -19,7 +19,9 @@ fn heartbeat_name(service: &RunService) -> Result<&'static str, &'static str> {
         RunService::Plant(_) => "plant",
         RunService::Lms151(_) => "lms151",
         RunService::Lms151Emulator(_) => {
-            return Err("lms151-emulator sends no heartbeat and cannot be supervised; the world serves an LMS-151 in simulation");
+            return Err(
+                "lms151-emulator sends no heartbeat and cannot be supervised; the world serves an LMS-151 in simulation",
+            );
         }
         RunService::Tracker(_) => "tracker",
         RunService::Planner(_) => "planner",
@@ -48,7 +50,11 @@ pub fn check(spec: &LaunchSpec, file: &Path, domain: &str) -> Result<(), LaunchE
         let cli = Cli::try_parse_from(&argv).map_err(|e| {
             // clap's first line names the argument; the rest is usage.
             let text = e.to_string();
-            let first = text.lines().next().unwrap_or("").trim_start_matches("error: ");
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("")
+                .trim_start_matches("error: ");
             fail("run", format!("{first} (in {:?})", service.run))
         })?;
         let Command::Run { service: run } = cli.command else {
@@ -88,8 +94,9 @@ mod tests {
             .unwrap_err();
         assert!(err.key.contains("tracker"), "{err}");
         assert!(err.reason.contains("--pose-tolerance-mz"), "{err}");
-        let err = spec("[[service]]\nname = \"wheels\"\nrun = [\"wheels\", \"--start\", \"1,2\"]\n")
-            .unwrap_err();
+        let err =
+            spec("[[service]]\nname = \"wheels\"\nrun = [\"wheels\", \"--start\", \"1,2\"]\n")
+                .unwrap_err();
         assert!(err.reason.contains("1,2"), "{err}");
     }
 

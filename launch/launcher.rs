@@ -101,6 +101,12 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     // the same topics, and its end-of-run clean would pull the first one's
     // shared memory away.
     let _lock = crate::launchlock::LaunchLock::take(&domain).map_err(exit::config)?;
+    // A run starts from its scenario, not from the records a crashed run
+    // left (the plant's state, the world's verdict); an operator's stop on
+    // record stays.
+    for stale in ["plant.state", "verdict.json"] {
+        let _ = std::fs::remove_file(domain.run_dir().join(stale));
+    }
     let node = domain.node("launcher").map_err(exit::runtime)?;
     // A simulated mission ends on its own; a vehicle runs until stopped.
     let mut mission = match &scenario {

@@ -241,7 +241,9 @@ impl LaunchSpec {
                     ));
                 }
             }
-            if s.backoff_ms == 0 || s.backoff_max_ms < s.backoff_ms || s.backoff_max_ms > MAX_TIMEOUT_MS
+            if s.backoff_ms == 0
+                || s.backoff_max_ms < s.backoff_ms
+                || s.backoff_max_ms > MAX_TIMEOUT_MS
             {
                 return Err(fail(
                     key("backoff_max_ms"),
@@ -433,10 +435,7 @@ fn expand_arg(arg: &str, values: &Placeholders) -> Result<String, String> {
                 .map(|(x, y, h)| format!("{x},{y},{h}"))
                 .ok_or_else(missing)?,
             "report" => values.report.clone().ok_or_else(missing)?,
-            "lms_port" => values
-                .lms_port
-                .map(|p| p.to_string())
-                .ok_or_else(missing)?,
+            "lms_port" => values.lms_port.map(|p| p.to_string()).ok_or_else(missing)?,
             "nav_link" => values.nav_link.clone().ok_or_else(missing)?,
             other => {
                 return Err(format!(

@@ -133,7 +133,12 @@ impl Mission {
     }
 
     /// Polls every millisecond until `done`, bounded.
-    pub(crate) fn until(&mut self, what: &str, limit: Duration, mut done: impl FnMut(&mut Self) -> bool) {
+    pub(crate) fn until(
+        &mut self,
+        what: &str,
+        limit: Duration,
+        mut done: impl FnMut(&mut Self) -> bool,
+    ) {
         let deadline = Instant::now() + limit;
         loop {
             self.poll();

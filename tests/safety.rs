@@ -87,7 +87,12 @@ fn the_launchers_clean_leaves_the_memory_of_a_live_process_alone() {
     // The watcher's node and the topics it holds are still there.
     assert!(!sut.leftovers().is_empty(), "the launcher pulled them away");
     let clean = sut.run(&["clean"]);
-    assert_eq!(clean.status.code(), Some(1), "refused while in use: {}", clean.stderr);
+    assert_eq!(
+        clean.status.code(),
+        Some(1),
+        "refused while in use: {}",
+        clean.stderr
+    );
     sut.signal_and_reap(watcher.pid, libc::SIGTERM);
     let clean = sut.run(&["clean"]);
     assert!(clean.status.success(), "{}", clean.stderr);
@@ -103,7 +108,11 @@ fn a_domain_directory_others_may_write_is_refused() {
     std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o777)).unwrap();
     let out = sut.run(&["run", "scan-pattern", "--count", "1"]);
     assert_eq!(out.status.code(), Some(1), "{}", out.stderr);
-    assert!(out.stderr.contains(&root.display().to_string()), "{}", out.stderr);
+    assert!(
+        out.stderr.contains(&root.display().to_string()),
+        "{}",
+        out.stderr
+    );
     assert!(out.stderr.contains("777"), "{}", out.stderr);
     let launch = sut.run(&["launch", "--scenario", &scenario("launch-short")]);
     assert_eq!(launch.status.code(), Some(1), "{}", launch.stderr);
@@ -146,12 +155,24 @@ fn wheels_without_sys_nice(sut: &TestDomain, extra: &[&str]) -> Option<std::proc
         .into_iter()
         .find(|p| std::path::Path::new(p).exists())?;
     let mut cmd = std::process::Command::new(setpriv);
-    cmd.args(["--inh-caps=-sys_nice", "--bounding-set=-sys_nice", agv_bin()])
-        .args(["--domain", &sut.name, "run", "wheels", "--no-mlock", "--rt-priority", "50"])
-        .args(extra)
-        .env_remove("AGV_DOMAIN")
-        .env("RUST_LOG", "warn")
-        .stdin(std::process::Stdio::null());
+    cmd.args([
+        "--inh-caps=-sys_nice",
+        "--bounding-set=-sys_nice",
+        agv_bin(),
+    ])
+    .args([
+        "--domain",
+        &sut.name,
+        "run",
+        "wheels",
+        "--no-mlock",
+        "--rt-priority",
+        "50",
+    ])
+    .args(extra)
+    .env_remove("AGV_DOMAIN")
+    .env("RUST_LOG", "warn")
+    .stdin(std::process::Stdio::null());
     Some(cmd)
 }
 

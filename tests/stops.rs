@@ -45,7 +45,10 @@ fn sigint_with_a_person_near_stops_within_the_braking_distance_for_good() {
         if after.len() > n {
             last_new = Instant::now();
         }
-        assert!(signalled.elapsed() < Duration::from_secs(30), "shutdown hangs");
+        assert!(
+            signalled.elapsed() < Duration::from_secs(30),
+            "shutdown hangs"
+        );
         std::thread::sleep(Duration::from_millis(1));
     }
     drop(truth);
@@ -67,7 +70,10 @@ fn sigint_with_a_person_near_stops_within_the_braking_distance_for_good() {
         "SIGINT at {t:.2} s, {v0:.3} m/s, person {gap:.2} m ahead: travelled {travel:.3} m (braking distance {braking:.3} m, allowed {allowed:.3} m), {} true poses",
         after.len()
     );
-    assert!(travel <= allowed, "travelled {travel:.3} m > {allowed:.3} m");
+    assert!(
+        travel <= allowed,
+        "travelled {travel:.3} m > {allowed:.3} m"
+    );
     // Never faster again than at any earlier moment after the signal.
     let mut slowest = f64::INFINITY;
     for p in &after {
@@ -144,7 +150,10 @@ fn an_operator_stop_latches_through_a_wheel_loop_restart_until_released() {
             .unwrap();
         m.sim_s > held_from + 3.0
     });
-    assert!(first.latches & LATCH_OPERATOR != 0, "restarted latched: {first:?}");
+    assert!(
+        first.latches & LATCH_OPERATOR != 0,
+        "restarted latched: {first:?}"
+    );
     assert_eq!(unlatched, 0, "the restarted loop forgot the stop");
     assert!(fastest < 0.01, "moved while latched: {fastest} m/s");
 
@@ -154,5 +163,9 @@ fn an_operator_stop_latches_through_a_wheel_loop_restart_until_released() {
     let (code, report) = m.finish();
     let report = report.expect("a report");
     assert_eq!(code, Some(0), "{}", report.summary());
-    assert!(report.reached_goal && !report.collided, "{}", report.summary());
+    assert!(
+        report.reached_goal && !report.collided,
+        "{}",
+        report.summary()
+    );
 }

@@ -22,10 +22,10 @@ mod lms151;
 mod nav200;
 /// `agv plot` on real run reports and profiles.
 mod plot;
-/// The reference simulation (`agv sim`) on the thesis scenarios and ours.
-mod sim;
 /// Fail-safe behaviour of real processes under bad input (issue #14).
 mod safety;
+/// The reference simulation (`agv sim`) on the thesis scenarios and ours.
+mod sim;
 /// `agv topics`, `agv echo`, `agv hz`, `agv clean` against a live publisher.
 mod tools;
 /// The tracker at the end of the whole sensor chain, scored by the world.

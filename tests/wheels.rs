@@ -150,12 +150,20 @@ fn a_command_infinite_as_f32_stops_and_leaves_nothing_nan() {
     let bad = v
         .sut
         .spawn(&["--clock", "sim", "drive", "0.2", "1e41", "--duration", "2s"]);
-    let s = wait_for(&v, "the refusal", |s| reason(s) == StopReason::InvalidCommand);
-    assert!(s.voltage_v.iter().all(|u| u.is_finite() && u.abs() <= 24.0), "{s:?}");
+    let s = wait_for(&v, "the refusal", |s| {
+        reason(s) == StopReason::InvalidCommand
+    });
+    assert!(
+        s.voltage_v.iter().all(|u| u.is_finite() && u.abs() <= 24.0),
+        "{s:?}"
+    );
     for _ in 0..50 {
         let s: WheelState = serde_json::from_str(&v.states.next_line()).expect("state");
         assert!(
-            s.voltage_v.iter().chain(&s.wheel_radps).all(|x| x.is_finite()),
+            s.voltage_v
+                .iter()
+                .chain(&s.wheel_radps)
+                .all(|x| x.is_finite()),
             "{s:?}"
         );
     }

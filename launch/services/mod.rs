@@ -1,4 +1,5 @@
 //! The processes `agv run <service>` starts, one file each.
+pub mod checkpoint;
 pub mod drive;
 pub mod lms151;
 pub mod lms151_emulator;

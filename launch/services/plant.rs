@@ -8,6 +8,11 @@
 //! time) for the command stamped t_k, step the motors to t_k+1. Control is
 //! then exact at any time-scale; the scale only sets how fast the steps
 //! may follow each other. With `--clock wall` it runs at 1 kHz on its own.
+//!
+//! Every step it puts its state (motors, pose, simulated time) on record in
+//! the domain's run directory; a restarted plant goes on from the record,
+//! so simulated time never runs backwards and the vehicle is where it was
+//! (`agv launch` clears the record when a run starts; `agv clean` too).
 use crate::cli::{ClockKind, Common, PlantArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
@@ -20,7 +25,7 @@ use agv_shared::topics;
 use agv_shared::transport::{Input, Publisher, Subscriber};
 use agv_wheels::kinematics::{DiffDrive, Pose2, wrap_angle};
 use agv_wheels::model::MotorModel;
-use agv_wheels::plant::Plant;
+use agv_wheels::plant::{Plant, PlantState};
 use core::time::Duration;
 use std::time::Instant;
 
@@ -54,9 +59,27 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
             heading: heading_deg.to_radians(),
         },
     );
+    let record_path = ctx.domain.run_dir().join("plant.state");
+    let resumed = read_record(&record_path);
+    let mut start_ns = 0;
+    if let Some((_, t_ns, state)) = resumed {
+        tracing::warn!(
+            t_s = t_ns as f64 * 1e-9,
+            x = state.pose.x,
+            y = state.pose.y,
+            "resuming from the plant's record (a restart)"
+        );
+        plant.restore(state);
+        start_ns = t_ns;
+    }
+    ctx.domain.ensure_run_dir().map_err(exit::runtime)?;
+    let mut record =
+        super::checkpoint::SlotWriter::create(&record_path, resumed.map_or(0, |(seq, _, _)| seq))
+            .map_err(|e| exit::runtime(anyhow::anyhow!("{}: {e}", record_path.display())))?;
+    let mut record_errors = 0u64;
     let mut sim = match common.clock {
         ClockKind::Sim => Some(
-            SimClockSource::new(&ctx.node, Stamp(0), STEP, args.time_scale)
+            SimClockSource::new(&ctx.node, Stamp(start_ns), STEP, args.time_scale)
                 .map_err(exit::runtime)?,
         ),
         ClockKind::Wall => None,
@@ -142,6 +165,13 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
         if let Some(source) = &mut sim {
             source.step();
         }
+        let next_ns = sim.as_ref().map_or(0, |s| s.now().ns());
+        if record.write(&encode(next_ns, &plant)).is_err() {
+            record_errors += 1;
+            if record_errors.is_power_of_two() {
+                tracing::warn!(record_errors, "cannot write the plant's record");
+            }
+        }
         timer.wait();
         // Signals are looked at every 100 steps, and at once when the wheel
         // loop is gone (a shutdown stops it first).
@@ -158,6 +188,39 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
         "plant stopped"
     );
     Ok(())
+}
+
+/// The record: the simulated time of the next step, the plant's state.
+fn encode(next_ns: u64, plant: &Plant) -> [u8; super::checkpoint::PAYLOAD] {
+    let s = plant.state();
+    super::checkpoint::pack(
+        next_ns,
+        &[
+            s.left[0],
+            s.left[1],
+            s.right[0],
+            s.right[1],
+            s.pose.x,
+            s.pose.y,
+            s.pose.heading,
+        ],
+    )
+}
+
+/// The newest intact record: (sequence, simulated time, state).
+fn read_record(path: &std::path::Path) -> Option<(u64, u64, PlantState)> {
+    let (seq, payload) = super::checkpoint::read_newest(path)?;
+    let (t_ns, v) = super::checkpoint::unpack::<7>(&payload);
+    let state = PlantState {
+        left: [v[0], v[1]],
+        right: [v[2], v[3]],
+        pose: Pose2 {
+            x: v[4],
+            y: v[5],
+            heading: v[6],
+        },
+    };
+    state.is_finite().then_some((seq, t_ns, state))
 }
 
 fn publish_truth(

@@ -69,7 +69,10 @@ mod tests {
         let link = PtyLink::create(&stale, Path::new("/dev/pts/1")).unwrap();
         assert_eq!(std::fs::read_link(&stale).unwrap(), Path::new("/dev/pts/1"));
         drop(link);
-        assert!(std::fs::symlink_metadata(&stale).is_err(), "removed on drop");
+        assert!(
+            std::fs::symlink_metadata(&stale).is_err(),
+            "removed on drop"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

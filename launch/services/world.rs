@@ -67,6 +67,62 @@ impl ScanSource for WorldScan {
     }
 }
 
+/// When the verdict was last put on record, and what it said.
+#[derive(Debug, Default)]
+struct VerdictSaved {
+    at_s: f64,
+    collided: bool,
+    stops: u32,
+    min_clearance_m: f64,
+    reached_goal: bool,
+}
+
+impl VerdictSaved {
+    /// Once a simulated second, and at once when a verdict changes (a
+    /// collision, a stop, the goal, a clearance 1 cm smaller), so a kill
+    /// right after an event cannot lose it.
+    fn save_if_due(&mut self, path: &std::path::Path, judge: &Judge, t_s: f64) {
+        let r = judge.so_far();
+        let changed = r.collided != self.collided
+            || r.stops != self.stops
+            || r.reached_goal != self.reached_goal
+            || r.min_clearance_m < self.min_clearance_m - 0.01;
+        if !changed && t_s < self.at_s + 1.0 {
+            return;
+        }
+        *self = Self {
+            at_s: t_s,
+            collided: r.collided,
+            stops: r.stops,
+            min_clearance_m: r.min_clearance_m,
+            reached_goal: r.reached_goal,
+        };
+        let tmp = path.with_extension("tmp");
+        let written = serde_json::to_vec(&judge.state())
+            .map_err(std::io::Error::from)
+            .and_then(|bytes| std::fs::write(&tmp, bytes))
+            .and_then(|()| std::fs::rename(&tmp, path));
+        if let Err(e) = written {
+            tracing::warn!(
+                "cannot put the verdict on record at {}: {e}",
+                path.display()
+            );
+        }
+    }
+}
+
+fn read_verdict(path: &std::path::Path) -> Option<agv_sim::judge::JudgeState> {
+    let text = std::fs::read(path).ok()?;
+    serde_json::from_slice(&text)
+        .inspect_err(|e| {
+            tracing::warn!(
+                "the verdict on record {} is unreadable: {e}",
+                path.display()
+            )
+        })
+        .ok()
+}
+
 /// Runs until SIGINT/SIGTERM.
 pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let scenario = Arc::new(Scenario::load(&args.scenario).map_err(exit::config)?);
@@ -76,8 +132,8 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let mut pty = Pty::open()
         .context("opening a pseudo-terminal")
         .map_err(exit::runtime)?;
-    let link = super::pty_link::PtyLink::create(&args.nav_link, &pty.slave_path)
-        .map_err(exit::config)?;
+    let link =
+        super::pty_link::PtyLink::create(&args.nav_link, &pty.slave_path).map_err(exit::config)?;
     let ctx = Context::open(common, "world")?;
     let truth = Subscriber::new(&ctx.node, &topics::POSE_TRUE).map_err(exit::runtime)?;
     let tracks = Subscriber::polling(&ctx.node, &topics::TRACKS).map_err(exit::runtime)?;
@@ -158,6 +214,17 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         vehicle.footprint_width_m,
         "launch",
     );
+    // A restarted world takes up its predecessor's verdict: a collision or
+    // a close pass before the restart stays in the report.
+    let verdict_path = ctx.domain.run_dir().join("verdict.json");
+    ctx.domain.ensure_run_dir().map_err(exit::runtime)?;
+    if let Some(state) = read_verdict(&verdict_path) {
+        match judge.resume(state) {
+            Ok(()) => tracing::warn!("taking up the verdict on record (a restart)"),
+            Err(why) => tracing::warn!("not taking up the verdict on record: {why}"),
+        }
+    }
+    let mut saved = VerdictSaved::default();
     let mut written = false;
     let wall_start = std::time::Instant::now();
     let t0 = ctx.clock.now();
@@ -179,6 +246,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         }
         if let Some(p) = pose {
             judge.observe(t_s, p.x_m, p.y_m, p.heading_rad, p.v_mps, p.omega_radps);
+            saved.save_if_due(&verdict_path, &judge, t_s);
         }
         tracks
             .drain(|list| {

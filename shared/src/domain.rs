@@ -363,7 +363,10 @@ fn check_private_dir(dir: &Path) -> Result<(), DomainError> {
     let why = if !meta.is_dir() {
         Some("is not a directory (a link or a file)".to_owned())
     } else if meta.uid() != uid {
-        Some(format!("is owned by uid {}, not by this user (uid {uid})", meta.uid()))
+        Some(format!(
+            "is owned by uid {}, not by this user (uid {uid})",
+            meta.uid()
+        ))
     } else if open_to_others {
         Some(format!(
             "has mode {:o}: other users may write to it",

@@ -49,6 +49,18 @@ pub struct Report {
     pub tracking: Option<crate::tracking::TrackingReport>,
 }
 
+/// What a judge has seen so far: saved by a world process and taken up
+/// again by its restarted successor, so a verdict (a collision, the least
+/// clearance, the stops, the time) survives the restart.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JudgeState {
+    /// The report so far.
+    pub report: Report,
+    last: Option<(f64, f64)>,
+    next_sample_s: f64,
+    moving: bool,
+}
+
 /// Watches a run.
 #[derive(Debug, Clone)]
 pub struct Judge {
@@ -257,6 +269,41 @@ impl Judge {
             r.trajectory.push([t_s, x, y, heading, v, omega]);
             self.next_sample_s = t_s + 1.0 / TRAJECTORY_HZ;
         }
+    }
+
+    /// The report as it stands (no copy; the wall time is not set).
+    pub fn so_far(&self) -> &Report {
+        &self.report
+    }
+
+    /// What it has seen so far.
+    pub fn state(&self) -> JudgeState {
+        let mut report = self.report.clone();
+        // JSON has no infinity: "no clearance yet" is the largest number.
+        if !report.min_clearance_m.is_finite() {
+            report.min_clearance_m = f64::MAX;
+        }
+        JudgeState {
+            report,
+            last: self.last,
+            next_sample_s: self.next_sample_s,
+            moving: self.moving,
+        }
+    }
+
+    /// Goes on from `state`, which must be of this scenario.
+    pub fn resume(&mut self, state: JudgeState) -> Result<(), String> {
+        if state.report.scenario != self.report.scenario {
+            return Err(format!(
+                "the saved verdict is of scenario {:?}, not {:?}",
+                state.report.scenario, self.report.scenario
+            ));
+        }
+        self.report = state.report;
+        self.last = state.last;
+        self.next_sample_s = state.next_sample_s;
+        self.moving = state.moving;
+        Ok(())
     }
 
     /// Sets the tracking metrics for the report.

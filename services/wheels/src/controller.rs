@@ -629,7 +629,9 @@ mod tests {
     }
 
     /// Commands at 25 Hz from `make`, for ever.
-    fn sender(mut make: impl FnMut(u64, u64) -> DriveCommand) -> impl FnMut(u64) -> Option<DriveCommand> {
+    fn sender(
+        mut make: impl FnMut(u64, u64) -> DriveCommand,
+    ) -> impl FnMut(u64) -> Option<DriveCommand> {
         let mut seq = 0;
         move |now| {
             (now % (40 * MS) == 0).then(|| {

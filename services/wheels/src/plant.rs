@@ -20,7 +20,46 @@ pub struct Plant {
     pose: Pose2,
 }
 
+/// Everything that changes as a plant runs: what a restarted plant needs to
+/// go on where the last one stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantState {
+    /// Left motor state (wheel speed rad/s, its rate).
+    pub left: [f64; 2],
+    /// Right motor state.
+    pub right: [f64; 2],
+    /// The vehicle's pose.
+    pub pose: Pose2,
+}
+
+impl PlantState {
+    /// Whether every number is finite (a checkpoint read back is checked).
+    pub fn is_finite(&self) -> bool {
+        self.left
+            .iter()
+            .chain(&self.right)
+            .chain(&[self.pose.x, self.pose.y, self.pose.heading])
+            .all(|v| v.is_finite())
+    }
+}
+
 impl Plant {
+    /// The plant's state now.
+    pub fn state(&self) -> PlantState {
+        PlantState {
+            left: [self.left[0], self.left[1]],
+            right: [self.right[0], self.right[1]],
+            pose: self.pose,
+        }
+    }
+
+    /// Goes on from `state` (a restart).
+    pub fn restore(&mut self, state: PlantState) {
+        self.left = Vector2::new(state.left[0], state.left[1]);
+        self.right = Vector2::new(state.right[0], state.right[1]);
+        self.pose = state.pose;
+    }
+
     /// A plant at rest at `pose`.
     pub fn new(motor: MotorModel, drive: DiffDrive, pose: Pose2) -> Self {
         Self {
@@ -38,7 +77,13 @@ impl Plant {
         let limit = self.motor.supply_v;
         // A driver applies 0 V for a value that is not a voltage: NaN
         // survives a clamp and would poison the model for good.
-        let volts = |u: f64| if u.is_finite() { u.clamp(-limit, limit) } else { 0.0 };
+        let volts = |u: f64| {
+            if u.is_finite() {
+                u.clamp(-limit, limit)
+            } else {
+                0.0
+            }
+        };
         let (ul, ur) = (volts(left_v), volts(right_v));
         let h = dt / SUBSTEPS as f64;
         for _ in 0..SUBSTEPS {

@@ -107,4 +107,25 @@ mod tests {
         assert!(err.reason.contains("\"tracker\""), "{err}");
         assert!(spec("[[service]]\nname = \"tracker\"\nrun = [\"tracker\"]\n").is_ok());
     }
+
+    #[test]
+    fn the_shipped_launch_files_pass() {
+        use crate::launchfile::Placeholders;
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let values = Placeholders {
+            scenario: Some("tests/scenarios/launch-short.toml".into()),
+            time_scale: Some(5.0),
+            start: Some((-6.0, 0.0, 0.0)),
+            report: Some("r.json".into()),
+            lms_port: Some(2111),
+            nav_link: Some("/dev/shm/agv.t/run/nav200".into()),
+        };
+        for name in ["launch/sim.toml", "launch/vehicle.toml"] {
+            let file = root.join(name);
+            let spec = LaunchSpec::load(&file)
+                .and_then(|s| s.expand(&file, &values))
+                .unwrap_or_else(|e| panic!("{e}"));
+            check(&spec, &file, "t").unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
 }

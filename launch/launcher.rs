@@ -77,6 +77,11 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         Some(p) => Some(agv_sim::Scenario::load(std::path::Path::new(p)).map_err(exit::config)?),
         None => None,
     };
+    // Legal but hopeless (no NAV fix anywhere on the route, say): said
+    // before anything starts, as `agv scenario` says it.
+    for warning in scenario.iter().flat_map(|s| s.warnings()) {
+        tracing::warn!("scenario: {warning}");
+    }
     let domain = Domain::new(&common.domain).map_err(exit::config)?;
     let placeholders = Placeholders {
         scenario: scenario_path.clone(),

@@ -42,7 +42,8 @@ wire_enum! {
         Unknown = 0 => "unknown",
         /// A planner decision (`agv replay` recomputes these).
         Planner = 1 => "planner",
-        /// An explicit stop: the launcher's shutdown, or a planner leaving.
+        /// An explicit stop: a planner leaving (the launcher latches its
+        /// shutdown on `safety/stop` instead).
         Stop = 2 => "stop",
         /// An operator jogging the vehicle (`agv drive`).
         Operator = 3 => "operator",

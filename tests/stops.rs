@@ -55,7 +55,7 @@ fn sigint_with_a_person_near_stops_within_the_braking_distance_for_good() {
     let (code, _) = m.finish();
     assert_eq!(code, Some(0), "SIGINT is a clean stop");
 
-    let v0 = f64::from(at_signal.v_mps);
+    let v0 = at_signal.v_mps;
     let decel = Params::default().vehicle.stop_decel_mps2;
     let travel: f64 = after
         .windows(2)
@@ -77,7 +77,7 @@ fn sigint_with_a_person_near_stops_within_the_braking_distance_for_good() {
     // Never faster again than at any earlier moment after the signal.
     let mut slowest = f64::INFINITY;
     for p in &after {
-        let v = f64::from(p.v_mps).abs();
+        let v = p.v_mps.abs();
         assert!(
             v <= slowest + 0.003,
             "accelerated after the signal: {v:.4} m/s after {slowest:.4} m/s at {:.3} s",

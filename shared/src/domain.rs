@@ -362,7 +362,8 @@ fn check_private_dir(dir: &Path) -> Result<(), DomainError> {
     let open_to_others = !cfg!(feature = "world-accessible-shm") && meta.mode() & 0o022 != 0;
     let why = if !meta.is_dir() {
         Some("is not a directory (a link or a file)".to_owned())
-    } else if meta.uid() != uid {
+    } else if meta.uid() != uid && !cfg!(feature = "world-accessible-shm") {
+        // (Built to share the domain between users, others may own it.)
         Some(format!(
             "is owned by uid {}, not by this user (uid {uid})",
             meta.uid()

@@ -212,10 +212,10 @@ pub struct PlannerArgs {
 #[derive(Debug, Clone, Args)]
 pub struct GoalArgs {
     /// Goal x in the world frame, m.
-    #[arg(allow_hyphen_values = true)]
+    #[arg(allow_hyphen_values = true, value_parser = finite)]
     pub x: f64,
     /// Goal y in the world frame, m.
-    #[arg(allow_hyphen_values = true)]
+    #[arg(allow_hyphen_values = true, value_parser = finite)]
     pub y: f64,
     /// Reached within this distance, m.
     #[arg(long, default_value_t = 0.25, value_parser = number_in(0.01, 100.0))]
@@ -228,8 +228,9 @@ pub struct GoalArgs {
 /// `agv run tracker`.
 #[derive(Debug, Clone, Args)]
 pub struct TrackerArgs {
-    /// A fused pose farther than this from a scan's stamp is not used, ms.
-    #[arg(long, default_value_t = 100)]
+    /// A fused pose farther than this from a scan's stamp is not used, ms
+    /// (1 to 1000: the poses kept for matching span 1 s).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=1000))]
     pub pose_tolerance_ms: u64,
 }
 
@@ -276,8 +277,10 @@ pub struct Nav200EmulatorArgs {
     #[arg(long)]
     pub link: std::path::PathBuf,
     /// Reflector positions, X,Y;X,Y;... (m); default: 12 on a 15 m ring.
-    #[arg(long, value_parser = parse_points, allow_hyphen_values = true)]
-    pub reflectors: Option<Vec<(f64, f64)>>,
+    // `std::vec::Vec`, spelt out: clap takes a plain `Option<Vec<T>>` for
+    // many values of T and panics on access when the parser returns a Vec.
+    #[arg(long, value_parser = parse_reflectors, allow_hyphen_values = true)]
+    pub reflectors: Option<std::vec::Vec<(f64, f64)>>,
     /// 1-sigma bearing noise, degrees.
     #[arg(long, default_value_t = 0.1, value_parser = number_in(0.0, 10.0))]
     pub bearing_noise_deg: f64,
@@ -287,6 +290,17 @@ pub struct Nav200EmulatorArgs {
     /// Fault injection: junk bytes before every n-th reply.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub garbage_every: Option<u64>,
+}
+
+/// At least one reflector: an empty list is a mistake, not "none".
+fn parse_reflectors(text: &str) -> Result<Vec<(f64, f64)>, String> {
+    let points = parse_points(text)?;
+    if points.is_empty() {
+        return Err(format!(
+            "{text:?} has no X,Y: give X,Y;X,Y;... or omit the option for the default ring"
+        ));
+    }
+    Ok(points)
 }
 
 fn parse_points(text: &str) -> Result<Vec<(f64, f64)>, String> {
@@ -467,10 +481,10 @@ pub struct PlantArgs {
 #[derive(Debug, Clone, Args)]
 pub struct DriveArgs {
     /// Forward speed, m/s.
-    #[arg(allow_hyphen_values = true)]
+    #[arg(allow_hyphen_values = true, value_parser = finite)]
     pub speed_mps: f64,
     /// Heading reference in the world frame, degrees.
-    #[arg(allow_hyphen_values = true)]
+    #[arg(allow_hyphen_values = true, value_parser = finite)]
     pub heading_deg: f64,
     /// Commands per second.
     #[arg(long, default_value_t = 25.0, value_parser = number_in(0.1, 1000.0))]
@@ -579,6 +593,14 @@ pub struct CleanArgs {
     /// Remove even while live processes still use the domain.
     #[arg(long)]
     pub force: bool,
+}
+
+/// Any finite number (NaN, inf and 1e400 are not).
+fn finite(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("{text:?} is not a finite number")),
+    }
 }
 
 /// A number from `lo` to `hi` (inclusive): every rate, scale and size on the

@@ -4,7 +4,7 @@
 //! launcher would wait for a beat that never comes. A typo is exit 1 with
 //! the service and the argument, not five services started and the sixth
 //! restarted until the restart limit.
-use crate::cli::{Cli, Command, RunService};
+use crate::cli::{Cli, ClockKind, Command, RunService};
 use crate::launchfile::{LaunchError, LaunchSpec};
 use clap::Parser;
 use std::path::Path;
@@ -57,6 +57,22 @@ pub fn check(spec: &LaunchSpec, file: &Path, domain: &str) -> Result<(), LaunchE
                 .trim_start_matches("error: ");
             fail("run", format!("{first} (in {:?})", service.run))
         })?;
+        // `--domain` or `--clock` after the service would override the
+        // launcher's (clap: the last one wins): the service would beat in
+        // another domain or on another clock, never heard.
+        let clock = match cli.common.clock {
+            ClockKind::Wall => "wall",
+            ClockKind::Sim => "sim",
+        };
+        if cli.common.domain != domain || clock != spec.clock {
+            return Err(fail(
+                "run",
+                format!(
+                    "sets --domain or --clock (in {:?}): the launcher gives every service its own",
+                    service.run
+                ),
+            ));
+        }
         let Command::Run { service: run } = cli.command else {
             return Err(fail("run", "not a service".to_owned()));
         };

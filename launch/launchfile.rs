@@ -82,6 +82,9 @@ pub const MIN_TIME_SCALE: f64 = 0.01;
 pub const MAX_TIME_SCALE: f64 = 100.0;
 /// Longest back-off, heartbeat timeout or shutdown timeout, ms (10 min).
 const MAX_TIMEOUT_MS: u64 = 600_000;
+/// Shortest restart window, s: a shorter one (1e-300 is 0 ns) forgets each
+/// restart before the next, and the restart limit never holds.
+const MIN_RESTART_WINDOW_S: f64 = 1.0;
 /// Longest restart window, s (a day).
 const MAX_RESTART_WINDOW_S: f64 = 86_400.0;
 /// Most restarts in a window.
@@ -246,7 +249,11 @@ impl LaunchSpec {
                 || s.backoff_max_ms > MAX_TIMEOUT_MS
             {
                 return Err(fail(
-                    key("backoff_max_ms"),
+                    key(if s.backoff_ms == 0 {
+                        "backoff_ms"
+                    } else {
+                        "backoff_max_ms"
+                    }),
                     format!(
                         "need 0 < backoff_ms ({}) <= backoff_max_ms ({}) <= {MAX_TIMEOUT_MS}",
                         s.backoff_ms, s.backoff_max_ms
@@ -254,13 +261,13 @@ impl LaunchSpec {
                 ));
             }
             if !(s.restart_window_s.is_finite()
-                && s.restart_window_s > 0.0
+                && s.restart_window_s >= MIN_RESTART_WINDOW_S
                 && s.restart_window_s <= MAX_RESTART_WINDOW_S)
             {
                 return Err(fail(
                     key("restart_window_s"),
                     format!(
-                        "must be positive and at most {MAX_RESTART_WINDOW_S} s, got {}",
+                        "must be within {MIN_RESTART_WINDOW_S} to {MAX_RESTART_WINDOW_S} s, got {}",
                         s.restart_window_s
                     ),
                 ));

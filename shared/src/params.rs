@@ -238,7 +238,8 @@ impl Params {
 
 /// The dotted key and the reason of a TOML error, for messages that name
 /// file, key and reason: unknown keys as `table.key` (arrays of tables as
-/// `table[i].key`), other errors as the table they are in, with the line.
+/// `table[i].key`), a bad value (wrong type, out of range) as the key it is
+/// the value of, other errors as the table they are in, with the line.
 pub fn locate_toml_error(text: &str, e: &toml::de::Error) -> (String, String) {
     let before = e.span().map(|s| &text[..s.start.min(text.len())]);
     let at = before.map_or(String::new(), |b| {
@@ -254,7 +255,8 @@ pub fn locate_toml_error(text: &str, e: &toml::de::Error) -> (String, String) {
             name.to_owned()
         })
     });
-    let key = match (unknown_key(e.message()), &table) {
+    let named = unknown_key(e.message()).or_else(|| before.and_then(value_key));
+    let key = match (named, &table) {
         (Some(k), Some(t)) => format!("{t}.{k}"),
         (Some(k), None) => k,
         (None, Some(t)) => t.clone(),
@@ -273,6 +275,19 @@ fn enclosing_table(before: &str) -> Option<&str> {
         .map(str::trim)
         .find(|l| l.starts_with('['))
         .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim())
+}
+
+/// The key whose value the error is at: `key = ` (a bare key) on the
+/// error's line before it, the value possibly inside an array.
+fn value_key(before: &str) -> Option<String> {
+    let line = before.rsplit('\n').next()?;
+    let (key, between) = line.split_once('=')?;
+    let key = key.trim();
+    let bare = !key.is_empty()
+        && key
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+    (bare && !between.contains(['=', '{'])).then(|| key.to_owned())
 }
 
 /// toml reports unknown keys as "unknown field `name`, expected ...".

@@ -794,8 +794,14 @@ fn obstacle(
     }
     if !(o.start_s.is_finite() && o.stop_s.is_finite() && o.start_s >= 0.0 && o.start_s <= o.stop_s)
     {
+        // The one that is wrong by itself, else the later one.
+        let wrong = if o.start_s.is_finite() && o.start_s >= 0.0 {
+            "stop_s"
+        } else {
+            "start_s"
+        };
         return Err(fail(
-            &key("stop_s"),
+            &key(wrong),
             format!(
                 "start_s {} and stop_s {} must satisfy 0 <= start <= stop",
                 o.start_s, o.stop_s
@@ -807,6 +813,9 @@ fn obstacle(
             return Err(fail(&key("path"), "give velocity or path, not both".into()));
         }
         (Some(v), None) => {
+            if o.speed.is_some() {
+                return Err(fail(&key("speed"), "speed only goes with a path".into()));
+            }
             let v = pair(fail, text, &key("velocity"), v)?;
             let speed = v[0].hypot(v[1]);
             if speed > MAX_SPEED_MPS {

@@ -679,7 +679,7 @@ mod tests {
         let mut rig = Rig::new();
         let mut seq = 0;
         let mut long = |now: u64| {
-            (now <= 3000 * MS && now % (40 * MS) == 0).then(|| {
+            (now <= 3000 * MS && now.is_multiple_of(40 * MS)).then(|| {
                 seq += 1;
                 DriveCommand {
                     valid_until_ns: now + 3_600_000 * MS,

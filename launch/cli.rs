@@ -638,15 +638,24 @@ pub fn bounded_duration<const MAX_MS: u64>(text: &str) -> Result<Duration, Strin
     duration_in(0.0, MAX_MS as f64 / 1000.0)(text)
 }
 
-/// A CPU number this machine has online.
+/// A CPU this process may run on (online, and in its affinity mask: a
+/// CPU set or cgroup may leave gaps).
 fn online_cpu(text: &str) -> Result<usize, String> {
-    // SAFETY: plain libc query.
-    let online = usize::try_from(unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) }).unwrap_or(1);
+    // SAFETY: cpu_set_t is plain data; sched_getaffinity fills it for this
+    // process; CPU_ISSET is only asked for indices inside the set.
+    let allowed: Vec<usize> = unsafe {
+        let mut set: libc::cpu_set_t = core::mem::zeroed();
+        if libc::sched_getaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
+            return Err(format!("{text:?}: cannot read this process's CPU set"));
+        }
+        (0..8 * core::mem::size_of::<libc::cpu_set_t>())
+            .filter(|&c| libc::CPU_ISSET(c, &set))
+            .collect()
+    };
     match text.trim().parse::<usize>() {
-        Ok(cpu) if cpu < online => Ok(cpu),
+        Ok(cpu) if allowed.contains(&cpu) => Ok(cpu),
         _ => Err(format!(
-            "{text:?} is not an online CPU (this machine has CPUs 0 to {})",
-            online.saturating_sub(1)
+            "{text:?} is not a CPU this process may run on (allowed: {allowed:?})"
         )),
     }
 }

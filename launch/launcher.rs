@@ -148,13 +148,18 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     let started = Instant::now();
     let mut escalated: Option<String> = None;
     let mut stranded: Option<String> = None;
+    // A transport fault in the loop: still the ordered shutdown, then exit 2
+    // (a `?` here would skip the stop and leave the services to
+    // PR_SET_PDEATHSIG's SIGKILL).
+    let mut fault: Option<anyhow::Error> = None;
 
     while node.wait(TICK).is_ok() {
         let now = Instant::now();
         let mut beats: Vec<String> = Vec::new();
-        heartbeats
-            .drain(|b: &Heartbeat| beats.push(b.service_name()))
-            .map_err(exit::runtime)?;
+        if let Err(e) = heartbeats.drain(|b: &Heartbeat| beats.push(b.service_name())) {
+            fault = Some(anyhow::anyhow!("reading heartbeats: {e}"));
+            break;
+        }
         // Which services are up, and which stopped for good, for
         // dependencies.
         let up: Vec<String> = services
@@ -316,7 +321,13 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             break;
         }
         if let Some(watch) = &mut mission {
-            ended = watch.poll().map_err(exit::runtime)?;
+            ended = match watch.poll() {
+                Ok(end) => end,
+                Err(e) => {
+                    fault = Some(anyhow::anyhow!("watching the mission: {e}"));
+                    break;
+                }
+            };
             if let Some(end) = ended {
                 watch.finish();
                 tracing::info!(?end, "mission over");
@@ -356,6 +367,9 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             "{why}; the system was stopped"
         )));
     }
+    if let Some(e) = fault {
+        return Err(Failure::Runtime(e.context("the system was stopped")));
+    }
     match ended {
         None => Ok(()),
         Some(end) => mission_outcome(end, &args.report),
@@ -375,7 +389,7 @@ fn free_loopback_port() -> anyhow::Result<u16> {
 /// it (an `agv record` or `agv echo` started by hand): then only what dead
 /// processes left.
 fn clean_up(domain: &Domain) {
-    match domain.clean(false) {
+    match domain.clean_as_launcher() {
         Ok(_) => {}
         Err(agv_shared::domain::DomainError::InUse { pids, .. }) => {
             let cleaned = cleanup_dead_nodes(domain);

@@ -19,7 +19,7 @@ impl LaunchLock {
     /// Takes the lock, or says which launcher holds it.
     pub fn take(domain: &Domain) -> anyhow::Result<Self> {
         domain.ensure_run_dir()?;
-        let path: PathBuf = domain.run_dir().join("launcher.lock");
+        let path: PathBuf = domain.launcher_lock();
         let mut file = std::fs::OpenOptions::new()
             .read(true)
             .write(true)

@@ -228,3 +228,60 @@ fn the_example_systemd_unit_is_hardened() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// Wheel states from a wheel loop with no plant (motor feedback missing:
+/// it still reports its latches).
+fn latches_of(sut: &TestDomain, n: usize) -> Vec<u8> {
+    sut.echo_json::<agv_shared::msg::WheelState>("wheels/state", n)
+        .iter()
+        .map(|s| s.latches)
+        .collect()
+}
+
+#[test]
+fn an_older_release_still_publishing_cannot_undo_a_newer_stop() {
+    let mut sut = TestDomain::new("stop-order");
+    // A release asked first, still publishing (no wheel loop to confirm).
+    let release = sut.spawn(&["release", "--wait", "20s"]);
+    std::thread::sleep(Duration::from_millis(200));
+    let stop = sut.run(&["stop", "--wait", "300ms"]);
+    assert_eq!(
+        stop.status.code(),
+        Some(2),
+        "no wheel loop yet: {}",
+        stop.stderr
+    );
+    assert!(stop.stderr.contains("on record"), "{}", stop.stderr);
+    // The wheel loop starts latched from the record and stays latched
+    // while the older release keeps arriving.
+    sut.spawn(&["run", "wheels", "--no-mlock"]);
+    let seen = latches_of(&sut, 100);
+    assert!(
+        seen.iter()
+            .all(|l| l & agv_shared::msg::LATCH_OPERATOR != 0),
+        "released by the older request: {seen:?}"
+    );
+    sut.signal_and_reap(release.pid, libc::SIGTERM);
+    // A release asked now does undo it.
+    let now = sut.run(&["release"]);
+    assert!(now.status.success(), "{}", now.stderr);
+    assert!(!sut.domain.operator_stop_record().exists());
+}
+
+#[test]
+fn an_operator_stop_on_record_outlives_a_clean_but_not_a_release() {
+    let sut = TestDomain::new("stop-record");
+    let stop = sut.run(&["stop", "--wait", "100ms"]);
+    assert_eq!(stop.status.code(), Some(2), "{}", stop.stderr);
+    let record = sut.domain.operator_stop_record();
+    assert!(record.exists());
+    let clean = sut.run(&["clean"]);
+    assert!(clean.status.success(), "{}", clean.stderr);
+    assert!(record.exists(), "a clean removed the operator's stop");
+    let release = sut.run(&["release", "--wait", "100ms"]);
+    assert_eq!(release.status.code(), Some(2), "{}", release.stderr);
+    assert!(!record.exists());
+    let clean = sut.run(&["clean"]);
+    assert!(clean.status.success(), "{}", clean.stderr);
+    assert!(sut.leftovers().is_empty(), "{:?}", sut.leftovers());
+}

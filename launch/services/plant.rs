@@ -12,7 +12,8 @@
 //! Every step it puts its state (motors, pose, simulated time) on record in
 //! the domain's run directory; a restarted plant goes on from the record,
 //! so simulated time never runs backwards and the vehicle is where it was
-//! (`agv launch` clears the record when a run starts; `agv clean` too).
+//! (an orderly exit removes the record; `agv launch` clears a crashed
+//! run's when a run starts; `agv clean` too).
 use crate::cli::{ClockKind, Common, PlantArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
@@ -179,6 +180,10 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
             break;
         }
     }
+    // An orderly end (SIGINT/SIGTERM): the next plant starts where it is
+    // told to, not from this run's record (only a crash leaves one).
+    drop(record);
+    let _ = std::fs::remove_file(&record_path);
     tracing::info!(
         steps,
         missed_commands,

@@ -72,9 +72,9 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     let mut ports = open_ports(&ctx).map_err(exit::runtime)?;
     // A restarted loop keeps an operator's emergency stop: `agv stop`
     // leaves it on record until `agv release`.
-    if let Some(record) = crate::tools::stop::latched(&ctx.domain) {
+    if let Some((issued_ns, record)) = crate::tools::stop::latched(&ctx.domain) {
         tracing::warn!("operator stop latched ({record}): stopped until `agv release`");
-        controller.latch_operator_stop();
+        controller.latch_operator_stop(issued_ns);
     }
     // A restarted loop must not believe it is back at the start: the
     // newest NAV fix (the topic keeps one) wins over `--start` when fresh.
@@ -95,7 +95,7 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     }
     // Warm-up: a halt on every output so connections are made now, not in
     // the first cycle.
-    publish_halt(&mut ports, ctx.clock.now()).map_err(exit::runtime)?;
+    publish_halt(&mut ports, ctx.clock.now(), controller.latch().bits()).map_err(exit::runtime)?;
 
     let mut setup = RtSetup::default();
     rt::prefault_stack(STACK_PREFAULT);
@@ -201,7 +201,7 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     }
     // Orderly: leave the motors at 0 V and say why.
     for _ in 0..3 {
-        let _ = publish_halt(&mut ports, ctx.clock.now());
+        let _ = publish_halt(&mut ports, ctx.clock.now(), controller.latch().bits());
     }
     tracing::info!(
         cycles,
@@ -329,7 +329,9 @@ fn publish_state(
     Ok(())
 }
 
-fn publish_halt(ports: &mut Ports, now: Stamp) -> Result<(), TransportError> {
+/// 0 V and a state saying why (`latches`: the latched stops, reported even
+/// here so that no state ever shows a latch as gone).
+fn publish_halt(ports: &mut Ports, now: Stamp, latches: u8) -> Result<(), TransportError> {
     ports.motor.publish(
         MotorCommand {
             valid_until_ns: now.ns() + MOTOR_COMMAND_VALIDITY_NS,
@@ -341,6 +343,7 @@ fn publish_halt(ports: &mut Ports, now: Stamp) -> Result<(), TransportError> {
     ports.state.publish(
         WheelState {
             stop_reason: StopReason::Shutdown.into(),
+            latches,
             ..WheelState::default()
         },
         now,

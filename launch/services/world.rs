@@ -68,7 +68,7 @@ impl ScanSource for WorldScan {
 }
 
 /// When the verdict was last put on record, and what it said.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct VerdictSaved {
     at_s: f64,
     collided: bool,
@@ -77,17 +77,28 @@ struct VerdictSaved {
     reached_goal: bool,
 }
 
+impl Default for VerdictSaved {
+    fn default() -> Self {
+        Self {
+            at_s: 0.0,
+            collided: false,
+            stops: 0,
+            min_clearance_m: f64::MAX,
+            reached_goal: false,
+        }
+    }
+}
+
 impl VerdictSaved {
-    /// Once a simulated second, and at once when a verdict changes (a
-    /// collision, a stop, the goal, a clearance 1 cm smaller), so a kill
-    /// right after an event cannot lose it.
+    /// Once a simulated second; at once on a collision or the goal; within
+    /// 0.1 s on a stop or a clearance 1 cm smaller (a close approach would
+    /// otherwise save the whole trajectory every few milliseconds).
     fn save_if_due(&mut self, path: &std::path::Path, judge: &Judge, t_s: f64) {
         let r = judge.so_far();
-        let changed = r.collided != self.collided
-            || r.stops != self.stops
-            || r.reached_goal != self.reached_goal
-            || r.min_clearance_m < self.min_clearance_m - 0.01;
-        if !changed && t_s < self.at_s + 1.0 {
+        let decisive = r.collided != self.collided || r.reached_goal != self.reached_goal;
+        let changed = r.stops != self.stops || r.min_clearance_m < self.min_clearance_m - 0.01;
+        let due = decisive || (changed && t_s >= self.at_s + 0.1) || t_s >= self.at_s + 1.0;
+        if !due {
             return;
         }
         *self = Self {
@@ -276,6 +287,8 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         }
     }
     stop.store(true, Ordering::Relaxed);
+    // An orderly end: the verdict goes into the report, not to a successor.
+    let _ = std::fs::remove_file(&verdict_path);
     let r = judge.report(wall_start.elapsed().as_secs_f64());
     let _ = writeln!(std::io::stdout(), "{}", r.summary());
     write_report(args, &r)?;

@@ -4,80 +4,91 @@
 //!
 //! The request goes on `safety/stop` (its own topic, with publisher slots to
 //! spare, so it gets through while the planner and the launcher are up)
-//! and is kept on record in the domain's run directory, so a wheel loop
-//! restarted while the stop is latched starts latched. Both commands wait
-//! for the wheel loop to confirm (its `wheels/state` latch bits).
+//! and is kept on record beside the domain's directory, so a wheel loop
+//! restarted while the stop is latched starts latched, and cleaning the
+//! domain keeps it. Each request carries the moment its process decided: a
+//! release counts only if decided after the newest latch. Both commands
+//! publish first and then wait for the wheel loop to confirm (its
+//! `wheels/state` latch bits).
 use crate::cli::{Common, StopArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
-use agv_shared::clock::Clock;
+use agv_shared::clock::{Clock, MonotonicClock};
 use agv_shared::domain::Domain;
 use agv_shared::msg::{LATCH_OPERATOR, StopAction, StopRequest, StopSource};
 use agv_shared::topics;
 use agv_shared::transport::{Publisher, Subscriber};
 use core::time::Duration;
 use std::io::Write as _;
-use std::path::PathBuf;
 use std::time::Instant;
 
-/// The record of a latched operator stop.
-fn record_path(domain: &Domain) -> PathBuf {
-    domain.run_dir().join("operator-stop")
+/// The operator's stop on record in `domain`: when it was decided (ns,
+/// CLOCK_MONOTONIC) and the record's text. An unreadable record still
+/// latches (decided "now": only a later release undoes it).
+pub fn latched(domain: &Domain) -> Option<(u64, String)> {
+    let text = std::fs::read_to_string(domain.operator_stop_record()).ok()?;
+    let issued_ns = text
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("issued_ns="))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(MonotonicClock::now_ns);
+    Some((issued_ns, text.trim().to_owned()))
 }
 
-/// What the record says, if an operator stop is latched in `domain`.
-pub fn latched(domain: &Domain) -> Option<String> {
-    std::fs::read_to_string(record_path(domain))
-        .ok()
-        .map(|t| t.trim().to_owned())
-}
-
-/// `agv stop`: latch, record, wait for the wheel loop to confirm.
+/// `agv stop`: record, latch, wait for the wheel loop to confirm.
 pub fn stop(common: &Common, args: &StopArgs) -> Outcome {
+    let issued_ns = MonotonicClock::now_ns();
     let ctx = Context::open(common, "agv-stop")?;
     // On record first: if the wheel loop restarts right now, it starts
     // latched.
-    write_record(&ctx.domain).map_err(exit::runtime)?;
-    request(&ctx, StopAction::Latch, args.wait)
+    write_record(&ctx.domain, issued_ns).map_err(exit::runtime)?;
+    request(&ctx, StopAction::Latch, issued_ns, args.wait)
 }
 
 /// `agv release`: remove the record, release, wait for the confirmation.
 pub fn release(common: &Common, args: &StopArgs) -> Outcome {
+    let issued_ns = MonotonicClock::now_ns();
     let ctx = Context::open(common, "agv-release")?;
-    match std::fs::remove_file(record_path(&ctx.domain)) {
+    let record = ctx.domain.operator_stop_record();
+    match std::fs::remove_file(&record) {
         Ok(()) => {}
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
         Err(e) => {
             return Err(exit::runtime(anyhow::anyhow!(
                 "removing the stop record {}: {e}",
-                record_path(&ctx.domain).display()
+                record.display()
             )));
         }
     }
-    request(&ctx, StopAction::Release, args.wait)
+    request(&ctx, StopAction::Release, issued_ns, args.wait)
 }
 
 /// Publishes the request until the wheel loop's state shows it applied.
-fn request(ctx: &Context, action: StopAction, wait: Duration) -> Outcome {
+fn request(ctx: &Context, action: StopAction, issued_ns: u64, wait: Duration) -> Outcome {
     let mut out = Publisher::new(&ctx.node, &topics::STOP_REQUEST).map_err(exit::runtime)?;
-    let states = Subscriber::polling(&ctx.node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
+    let sample = StopRequest {
+        issued_ns,
+        requester_pid: std::process::id(),
+        action: action.into(),
+        source: StopSource::Operator.into(),
+        ..StopRequest::default()
+    };
+    out.publish(sample, ctx.clock.now())
+        .map_err(exit::runtime)?;
+    // The request is out; the confirmation is only for the operator (a
+    // full `wheels/state` must not keep the request from going out).
+    let states = Subscriber::polling(&ctx.node, &topics::WHEELS_STATE)
+        .inspect_err(|e| tracing::warn!("cannot watch for the confirmation: {e}"))
+        .ok();
     let want_latched = action == StopAction::Latch;
     let deadline = Instant::now() + wait;
     loop {
-        out.publish(
-            StopRequest {
-                requester_pid: std::process::id(),
-                action: action.into(),
-                source: StopSource::Operator.into(),
-                ..StopRequest::default()
-            },
-            ctx.clock.now(),
-        )
-        .map_err(exit::runtime)?;
         let mut confirmed = false;
-        states
-            .drain(|s| confirmed = (s.latches & LATCH_OPERATOR != 0) == want_latched)
-            .map_err(exit::runtime)?;
+        if let Some(states) = &states {
+            states
+                .drain(|s| confirmed = (s.latches & LATCH_OPERATOR != 0) == want_latched)
+                .map_err(exit::runtime)?;
+        }
         if confirmed {
             let _ = writeln!(
                 std::io::stdout(),
@@ -102,22 +113,36 @@ fn request(ctx: &Context, action: StopAction, wait: Duration) -> Outcome {
                 }
             )));
         }
+        out.publish(sample, ctx.clock.now())
+            .map_err(exit::runtime)?;
     }
 }
 
-fn write_record(domain: &Domain) -> anyhow::Result<()> {
-    domain.ensure_run_dir()?;
-    let path = record_path(domain);
-    let tmp = path.with_extension("tmp");
+fn write_record(domain: &Domain, issued_ns: u64) -> anyhow::Result<()> {
+    domain.ensure_root()?;
+    let path = domain.operator_stop_record();
+    let tmp = std::path::PathBuf::from(format!("{}.tmp", path.display()));
     let text = format!(
-        "latched by pid {} at {} s since the epoch\n",
+        "issued_ns={issued_ns} pid={} at_unix_s={}\n",
         std::process::id(),
         std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs())
     );
-    // Written whole, then renamed: a reader never sees half a record.
-    std::fs::write(&tmp, text).map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
+    // Written whole (owner-only), then renamed: a reader never sees half a
+    // record.
+    {
+        use std::os::unix::fs::OpenOptionsExt as _;
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .mode(0o600)
+            .open(&tmp)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
+        file.write_all(text.as_bytes())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
+    }
     std::fs::rename(&tmp, &path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(())
 }

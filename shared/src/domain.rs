@@ -238,8 +238,17 @@ impl Domain {
         }
     }
 
-    /// agv's own files in the domain (the operator-stop record, the
-    /// launcher's lock, the NAV-200 link), beside iceoryx2's.
+    /// Where an operator's latched stop is on record: beside the root
+    /// directory, not in it, so that cleaning the domain (the launcher's
+    /// end-of-run clean, a tool's) keeps it. Only `agv release` (or `agv
+    /// clean --force`) removes it.
+    pub fn operator_stop_record(&self) -> PathBuf {
+        self.root
+            .with_file_name(format!("agv.{}.operator-stop", self.name))
+    }
+
+    /// agv's own files in the domain (the launcher's lock, the NAV-200
+    /// link, the plant's and the world's records), beside iceoryx2's.
     pub fn run_dir(&self) -> PathBuf {
         self.root.join("run")
     }
@@ -292,6 +301,10 @@ impl Domain {
         if self.root.exists() {
             found.push(self.root.clone());
         }
+        let record = self.operator_stop_record();
+        if record.exists() && !found.contains(&record) {
+            found.push(record);
+        }
         found.sort();
         found
     }
@@ -313,10 +326,48 @@ impl Domain {
         pids
     }
 
+    /// The launcher's lock file (`flock`ed while a launcher runs).
+    pub fn launcher_lock(&self) -> PathBuf {
+        self.run_dir().join("launcher.lock")
+    }
+
+    /// The pid a running launcher wrote into its lock, if one holds it.
+    pub fn running_launcher(&self) -> Option<String> {
+        use std::io::Read as _;
+        use std::os::fd::AsRawFd as _;
+        let mut file = std::fs::File::open(self.launcher_lock()).ok()?;
+        // SAFETY: flock on a descriptor this function owns; released when
+        // it is closed at the end of the function.
+        let free = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_SH | libc::LOCK_NB) } == 0;
+        if free {
+            return None;
+        }
+        let mut pid = String::new();
+        let _ = file.read_to_string(&mut pid);
+        Some(pid.trim().to_owned())
+    }
+
     /// Removes the domain's shared memory completely: first iceoryx2's own
-    /// cleanup of dead nodes, then every remaining file of the domain.
-    /// Refuses while live nodes use it, unless `force`.
+    /// cleanup of dead nodes, then every remaining file of the domain but
+    /// an operator's stop on record. Refuses while live nodes use it or a
+    /// launcher holds it, unless `force` (which removes the record too).
     pub fn clean(&self, force: bool) -> Result<CleanReport, DomainError> {
+        if !force && let Some(pid) = self.running_launcher() {
+            return Err(DomainError::InUse {
+                domain: self.name.clone(),
+                alive: 1,
+                pids: pid.parse().into_iter().collect(),
+            });
+        }
+        self.clean_unlocked(force)
+    }
+
+    /// [`Domain::clean`] for the launcher that holds the lock, at its end.
+    pub fn clean_as_launcher(&self) -> Result<CleanReport, DomainError> {
+        self.clean_unlocked(false)
+    }
+
+    fn clean_unlocked(&self, force: bool) -> Result<CleanReport, DomainError> {
         let mut report = CleanReport::default();
         if self.root.exists() {
             let pids = self.live_pids();
@@ -330,7 +381,12 @@ impl Domain {
             }
             report.dead_nodes_cleaned = crate::transport::cleanup_dead_nodes(self).cleaned;
         }
+        let record = self.operator_stop_record();
         for path in self.leftovers() {
+            if path == record && !force {
+                // An operator's stop outlives the system it stopped.
+                continue;
+            }
             let removed = if path.is_dir() {
                 std::fs::remove_dir_all(&path)
             } else {
@@ -346,9 +402,9 @@ impl Domain {
     }
 }
 
-/// Refuses a directory another user owns, one others may write or read,
-/// or a link where a directory should be: someone else could read or
-/// tamper with the domain's samples.
+/// Refuses a directory another user owns, one others may write, or a link
+/// where a directory should be: someone else could plant, remove or swap
+/// the domain's files.
 fn check_private_dir(dir: &Path) -> Result<(), DomainError> {
     use std::os::unix::fs::MetadataExt;
     let meta = std::fs::symlink_metadata(dir).map_err(|source| DomainError::CreateDir {

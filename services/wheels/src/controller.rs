@@ -84,6 +84,9 @@ pub struct Inputs<'a> {
     pub nav: Option<&'a NavPose>,
 }
 
+/// Largest heading reference taken as meant, rad (about 160 turns).
+const MAX_HEADING_RAD: f64 = 1000.0;
+
 /// The drive command as the loop uses it, in f64, checked.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Command {
@@ -180,9 +183,10 @@ impl WheelController {
         self.latch.apply(request);
     }
 
-    /// Starts with the operator's stop latched (found on record at start).
-    pub fn latch_operator_stop(&mut self) {
-        self.latch = StopLatch::operator_latched();
+    /// Starts with the operator's stop latched (found on record at start),
+    /// decided at `issued_ns`.
+    pub fn latch_operator_stop(&mut self, issued_ns: u64) {
+        self.latch = StopLatch::operator_latched(issued_ns);
     }
 
     /// The latched stops.
@@ -198,6 +202,9 @@ impl WheelController {
     /// One control cycle at `now_ns`.
     pub fn update(&mut self, now_ns: u64, inputs: &Inputs<'_>) -> Output {
         let kinematics = *self.servo.kinematics();
+        // Every cycle, so a command's arrival is its real arrival even while
+        // feedback is missing.
+        let command = self.read_command(now_ns, inputs.command);
         // Feedback first: without it there is no loop to close.
         let feedback = inputs.feedback.filter(|f| {
             now_ns.saturating_sub(f.header.stamp_ns) <= self.config.feedback_timeout_ns
@@ -239,7 +246,6 @@ impl WheelController {
         // The field is sized for the faster of the current speed and the
         // commanded one: a vehicle stopped by an object must not start
         // again into it just because its stopping distance shrank at rest.
-        let command = self.read_command(now_ns, inputs.command);
         let commanded = match command {
             Some(Ok(c)) => c.speed.abs(),
             _ => 0.0,
@@ -338,7 +344,9 @@ impl WheelController {
             }
         };
         let (speed, heading) = (f64::from(cmd.speed_mps), f64::from(cmd.heading_rad));
-        if !speed.is_finite() || !heading.is_finite() {
+        // A heading beyond a thousand radians is finite but meaningless:
+        // wrapping it loses every digit that mattered.
+        if !speed.is_finite() || !heading.is_finite() || heading.abs() > MAX_HEADING_RAD {
             return Some(Err(StopReason::InvalidCommand));
         }
         let max_speed = self.params.vehicle.max_speed_mps;
@@ -666,6 +674,17 @@ mod tests {
     }
 
     #[test]
+    fn a_huge_finite_heading_is_no_command() {
+        let mut rig = Rig::new();
+        let mut bad = sender(|now, seq| DriveCommand {
+            heading_rad: 1e30,
+            ..drive(now, 0.25, seq)
+        });
+        let out = rig.run(500, &mut bad, None, true);
+        assert_eq!(out.stop_reason, Some(StopReason::InvalidCommand));
+    }
+
+    #[test]
     fn a_nan_speed_is_no_command() {
         let mut rig = Rig::new();
         let mut bad = sender(|now, seq| drive(now, f32::NAN, seq));
@@ -736,6 +755,7 @@ mod tests {
         rig.sut.on_stop_request(&StopRequest {
             source: StopSource::Operator.into(),
             action: StopAction::Release.into(),
+            issued_ns: 1,
             ..StopRequest::default()
         });
         let out = rig.run(3000, &mut planner(u64::MAX), None, true);

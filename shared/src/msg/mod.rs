@@ -145,7 +145,7 @@ mod tests {
         assert_layout::<Heartbeat>(80, 8);
         assert_layout::<ClockTick>(40, 8);
         assert_layout::<LauncherState>(1816, 8);
-        assert_layout::<StopRequest>(24, 8);
+        assert_layout::<StopRequest>(32, 8);
         assert_eq!(size_of::<Supervised>(), 56);
         assert_eq!(size_of::<Track>(), 128);
         assert_eq!(align_of::<Track>(), 4);

@@ -34,6 +34,11 @@ wire_enum! {
 pub struct StopRequest {
     /// Sequence number and when it was asked.
     pub header: Header,
+    /// When the requester decided, CLOCK_MONOTONIC ns (the same for all of
+    /// its samples): a release counts only if it was decided after the
+    /// newest latch, so an old `agv release` still publishing cannot undo a
+    /// newer `agv stop`.
+    pub issued_ns: u64,
     /// Process id of the requester, for logs and `agv status`.
     pub requester_pid: u32,
     /// [`StopAction`] as `u8`.
@@ -43,7 +48,7 @@ pub struct StopRequest {
     /// Explicit padding.
     pub _reserved: [u8; 2],
 }
-sample!(StopRequest, "agv::StopRequest.v1", size = 24, align = 8);
+sample!(StopRequest, "agv::StopRequest.v1", size = 32, align = 8);
 
 impl StopRequest {
     /// The action; an unknown byte reads as `Latch` (fail safe).

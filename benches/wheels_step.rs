@@ -31,6 +31,19 @@ fn scan(stamp_ns: u64, seq: u64) -> ScanFrame {
     s
 }
 
+/// Encoder speeds at cruise, stamped `now`.
+fn feedback_at(now: u64) -> MotorFeedback {
+    MotorFeedback {
+        header: Header {
+            seq: 0,
+            stamp_ns: now,
+        },
+        left_radps: 3.3,
+        right_radps: 3.3,
+        ..MotorFeedback::default()
+    }
+}
+
 fn cycle(c: &mut Criterion) {
     let params = Params::default();
     // The fixed scan keeps its stamp: never let it count as stale here.
@@ -40,27 +53,47 @@ fn cycle(c: &mut Criterion) {
     };
     let mut sut = WheelController::new(&params, config).expect("design");
     sut.set_pose(0, 0.0, 0.0, 0.0);
-    let command = DriveCommand {
-        valid_until_ns: u64::MAX,
-        speed_mps: 0.25,
-        mode: DriveMode::Drive.into(),
-        ..DriveCommand::default()
+    // A new command every 40 ms, as the planner sends them: one command
+    // re-read for ever would expire at the loop's validity cap, and the
+    // bench would time the stop path instead.
+    let command_at = |now: u64| {
+        let sent = now - now % 40_000_000;
+        DriveCommand {
+            header: Header {
+                seq: sent / 40_000_000,
+                stamp_ns: sent,
+            },
+            valid_until_ns: sent + 300_000_000,
+            speed_mps: 0.25,
+            mode: DriveMode::Drive.into(),
+            ..DriveCommand::default()
+        }
     };
     let mut now = 1_000_000u64;
-    let mut group = c.benchmark_group("wheels/cycle");
     let fixed_scan = scan(now, 0);
+    // What is timed is the driving path: check it drives.
+    let mut check = sut.clone();
+    for _ in 0..2000 {
+        now += 1_000_000;
+        let feedback = feedback_at(now);
+        let command = command_at(now);
+        let out = check.update(
+            now,
+            &Inputs {
+                command: Some(&command),
+                feedback: Some(&feedback),
+                scan: Some(&fixed_scan),
+                nav: None,
+            },
+        );
+        assert_eq!(out.stop_reason, None, "the bench must time driving");
+    }
+    let mut group = c.benchmark_group("wheels/cycle");
     group.bench_function("same_scan", |b| {
         b.iter(|| {
             now += 1_000_000;
-            let feedback = MotorFeedback {
-                header: Header {
-                    seq: 0,
-                    stamp_ns: now,
-                },
-                left_radps: 3.3,
-                right_radps: 3.3,
-                ..MotorFeedback::default()
-            };
+            let feedback = feedback_at(now);
+            let command = command_at(now);
             let inputs = Inputs {
                 command: Some(&command),
                 feedback: Some(&feedback),
@@ -75,17 +108,10 @@ fn cycle(c: &mut Criterion) {
         b.iter(|| {
             now += 1_000_000;
             seq += 1;
-            let feedback = MotorFeedback {
-                header: Header {
-                    seq: 0,
-                    stamp_ns: now,
-                },
-                left_radps: 3.3,
-                right_radps: 3.3,
-                ..MotorFeedback::default()
-            };
+            let feedback = feedback_at(now);
             let mut s = fixed_scan;
             s.header = Header { seq, stamp_ns: now };
+            let command = command_at(now);
             let inputs = Inputs {
                 command: Some(&command),
                 feedback: Some(&feedback),

@@ -171,6 +171,20 @@ impl Mission {
             .and_then(|s| s.services().iter().find(|e| e.name() == service).copied())
     }
 
+    /// Waits for the launcher to finish; asserts exit 0 with the goal
+    /// reached and no collision; the report.
+    pub(crate) fn finish_at_goal(self) -> Report {
+        let (code, report) = self.finish();
+        let report = report.expect("the world wrote its report");
+        assert_eq!(code, Some(0), "{}", report.summary());
+        assert!(
+            report.reached_goal && !report.collided,
+            "{}",
+            report.summary()
+        );
+        report
+    }
+
     /// Waits for the launcher to finish; its exit code.
     pub(crate) fn finish(mut self) -> (Option<i32>, Option<Report>) {
         let status = self
@@ -401,14 +415,7 @@ fn every_service_killed_in_turn_during_a_mission_and_the_goal_is_still_reached()
     );
 
     drop((scans, navs, tracks, commands, wheels));
-    let (code, report) = m.finish();
-    let report = report.expect("the world wrote its report");
-    assert_eq!(code, Some(0), "{}", report.summary());
-    assert!(
-        report.reached_goal && !report.collided,
-        "{}",
-        report.summary()
-    );
+    let report = m.finish_at_goal();
     assert!(report.min_clearance_m >= 0.2, "{}", report.summary());
     // Without its wheel loop the plant gets no motor commands and applies
     // 0 V: the vehicle loses speed until the new loop takes over.

@@ -91,12 +91,5 @@ fn a_restarted_plant_goes_on_from_where_the_vehicle_was() {
         "time went back from {t_old} to {t_new} s"
     );
     assert!(jump < 0.05, "the vehicle jumped {jump:.3} m");
-    let (code, report) = m.finish();
-    let report = report.expect("a report");
-    assert_eq!(code, Some(0), "{}", report.summary());
-    assert!(
-        report.reached_goal && !report.collided,
-        "{}",
-        report.summary()
-    );
+    m.finish_at_goal();
 }

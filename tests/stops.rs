@@ -160,12 +160,5 @@ fn an_operator_stop_latches_through_a_wheel_loop_restart_until_released() {
     let release = m.domain.run(&["release"]);
     assert!(release.status.success(), "agv release: {}", release.stderr);
     drop(states);
-    let (code, report) = m.finish();
-    let report = report.expect("a report");
-    assert_eq!(code, Some(0), "{}", report.summary());
-    assert!(
-        report.reached_goal && !report.collided,
-        "{}",
-        report.summary()
-    );
+    m.finish_at_goal();
 }

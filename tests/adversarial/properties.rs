@@ -288,6 +288,17 @@ pub(super) fn garbage(rng: &mut Rng, base: &str) -> String {
 }
 
 /// What a panic said.
+/// A refusal that does not name the file and a key, as a failure.
+pub(super) fn unnamed(key: &str, shown: &str, debug: &str, text: &str) -> Option<String> {
+    (key.is_empty() || !shown.starts_with("fuzz.toml: "))
+        .then(|| format!("unnamed error {debug}\n---\n{text}"))
+}
+
+/// A panic while parsing `text`, as a failure.
+pub(super) fn panicked(payload: &(dyn std::any::Any + Send), text: &str) -> String {
+    format!("panicked: {}\n---\n{}", panic_text(payload), clip(text))
+}
+
 pub(super) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     payload
         .downcast_ref::<String>()
@@ -471,15 +482,9 @@ fn scenario_parser_survives_random_mutations() {
                 }
             }
             Ok(Err(e)) => {
-                if e.key.is_empty() || !e.to_string().starts_with("fuzz.toml: ") {
-                    failures.push(format!("unnamed error {e:?}\n---\n{text}"));
-                }
+                failures.extend(unnamed(&e.key, &e.to_string(), &format!("{e:?}"), &text))
             }
-            Err(p) => failures.push(format!(
-                "panicked: {}\n---\n{}",
-                panic_text(&*p),
-                clip(&text)
-            )),
+            Err(p) => failures.push(panicked(&*p, &text)),
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n===\n"));
@@ -571,15 +576,9 @@ heartbeat_timeout_ms = 1000
                 }
             }
             Ok(Err(e)) => {
-                if e.key.is_empty() || !e.to_string().starts_with("fuzz.toml: ") {
-                    failures.push(format!("unnamed error {e:?}\n---\n{text}"));
-                }
+                failures.extend(unnamed(&e.key, &e.to_string(), &format!("{e:?}"), &text))
             }
-            Err(p) => failures.push(format!(
-                "panicked: {}\n---\n{}",
-                panic_text(&*p),
-                clip(&text)
-            )),
+            Err(p) => failures.push(panicked(&*p, &text)),
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n===\n"));

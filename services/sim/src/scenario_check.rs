@@ -228,13 +228,7 @@ pub(crate) fn placement(fail: &Fail<'_>, s: &Scenario) -> Result<(), ScenarioErr
             ));
         }
         probe.obstacles = vec![o.clone()];
-        let gap = Judge::new(&probe, length, width, "check").clearance(
-            s.start[0],
-            s.start[1],
-            s.start_heading_rad,
-            0.0,
-        );
-        if gap <= 0.0 {
+        if start_gap(&probe, length, width) <= 0.0 {
             return Err(fail(
                 "agv.start",
                 format!(
@@ -259,13 +253,7 @@ pub(crate) fn placement(fail: &Fail<'_>, s: &Scenario) -> Result<(), ScenarioErr
         }
         probe.obstacles = Vec::new();
         probe.walls = true;
-        let gap = Judge::new(&probe, length, width, "check").clearance(
-            s.start[0],
-            s.start[1],
-            s.start_heading_rad,
-            0.0,
-        );
-        if gap <= 0.0 {
+        if start_gap(&probe, length, width) <= 0.0 {
             return Err(fail(
                 "agv.start",
                 format!(
@@ -398,4 +386,15 @@ impl Scenario {
             )
         })
     }
+}
+
+/// The judge's clearance of the footprint at `probe`'s start, heading and
+/// t = 0, against `probe`'s obstacles and walls.
+fn start_gap(probe: &Scenario, length: f64, width: f64) -> f64 {
+    Judge::new(probe, length, width, "check").clearance(
+        probe.start[0],
+        probe.start[1],
+        probe.start_heading_rad,
+        0.0,
+    )
 }

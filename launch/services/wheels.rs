@@ -166,7 +166,11 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
                 if errors.is_power_of_two() {
                     tracing::warn!(errors, "cycle failed: {e}");
                 }
-                Output::default()
+                // Still say what is latched: a state never shows a latch gone.
+                Output {
+                    latches: controller.latch().bits(),
+                    ..Output::default()
+                }
             }
         };
         cycles += 1;

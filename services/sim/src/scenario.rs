@@ -909,26 +909,6 @@ mod tests {
         assert!((p[1] - -3.0).abs() < 1e-9 && v == [0.0, 0.3], "{p:?} {v:?}");
     }
 
-    /// The shared reference scenarios, where a checkout has them beside it
-    /// (CI does; a user's clone need not): every file parses unchanged.
-    #[test]
-    fn every_shared_scenario_parses_when_present() {
-        let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenarios");
-        let Ok(entries) = std::fs::read_dir(&shared) else {
-            eprintln!(
-                "no {} here; the repo's copies are checked above",
-                shared.display()
-            );
-            return;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if path.extension().is_some_and(|e| e == "toml") {
-                Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-            }
-        }
-    }
-
     #[test]
     fn typos_and_bad_values_name_the_key() {
         let e = parse(&format!("{MINIMAL}cruise_sped = 0.3\n")).expect_err("typo");

@@ -1,5 +1,5 @@
 //! What every command opens first: the domain, a node in it, the run's clock.
-use crate::cli::{ClockKind, Common};
+use crate::args::{ClockKind, Common};
 use crate::exit::{self, Failure};
 use agv_shared::clock::{MonotonicClock, RunClock, SimClock};
 use agv_shared::domain::Domain;

@@ -4,7 +4,8 @@
 //! launcher would wait for a beat that never comes. A typo is exit 1 with
 //! the service and the argument, not five services started and the sixth
 //! restarted until the restart limit.
-use crate::cli::{Cli, ClockKind, Command, RunService};
+use crate::args::ClockKind;
+use crate::cli::{Cli, Command, RunService};
 use crate::launchfile::{LaunchError, LaunchSpec};
 use clap::Parser;
 use std::path::Path;
@@ -135,6 +136,7 @@ mod tests {
             report: Some("r.json".into()),
             lms_port: Some(2111),
             nav_link: Some("/dev/shm/agv.t/run/nav200".into()),
+            params: Some("/dev/shm/agv.t/run/params.toml".into()),
         };
         for name in ["launch/sim.toml", "launch/vehicle.toml"] {
             let file = root.join(name);

@@ -14,7 +14,7 @@
 //!   (bounded) for the wheels to stand still, SIGTERM the services in
 //!   reverse start order, SIGKILL what is left after the timeout, remove
 //!   the domain's shared memory.
-use crate::cli::{Common, LaunchArgs};
+use crate::args::{Common, LaunchArgs};
 use crate::exit::{self, Failure, Outcome};
 use crate::launchfile::{LaunchSpec, Placeholders, ServiceSpec};
 use crate::mission::{End, MissionWatch};
@@ -30,6 +30,7 @@ use agv_shared::msg::{
 use agv_shared::topics;
 use agv_shared::transport::{Publisher, Subscriber, cleanup_dead_nodes};
 use std::io::Write as _;
+use std::path::Path;
 use std::process::Child;
 use std::time::{Duration, Instant};
 
@@ -94,7 +95,9 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         // never meet on a port or a link, and no other user can squat them.
         lms_port: Some(free_loopback_port().map_err(exit::runtime)?),
         nav_link: Some(domain.run_dir().join("nav200").display().to_string()),
+        params: Some(domain.run_dir().join("params.toml").display().to_string()),
     };
+    let (params, _) = crate::params::for_scenario(args.params.as_deref(), scenario_path.as_deref().map(Path::new))?;
     let mut spec = loaded
         .expand(&args.file, &placeholders)
         .map_err(exit::config)?;
@@ -112,6 +115,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     for stale in ["plant.state", "verdict.json"] {
         let _ = std::fs::remove_file(domain.run_dir().join(stale));
     }
+    write_params(&domain, &params)?;
     let node = domain.node("launcher").map_err(exit::runtime)?;
     // A simulated mission ends on its own; a vehicle runs until stopped.
     let mut mission = match &scenario {
@@ -379,6 +383,16 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
 /// A loopback TCP port free now, for the emulated LMS-151 (the world
 /// binds it a moment later; another process taking it in between makes
 /// the world fail to start, loudly).
+/// The run's parameters where `{params}` points: written whole (every
+/// section, defaults included), so a service reads what the run used.
+fn write_params(domain: &Domain, params: &agv_shared::params::Params) -> Result<(), Failure> {
+    let path = domain.run_dir().join("params.toml");
+    domain.ensure_run_dir().map_err(exit::runtime)?;
+    let text = toml::to_string(params).map_err(exit::runtime)?;
+    std::fs::write(&path, text)
+        .map_err(|e| exit::runtime(anyhow::anyhow!("writing {}: {e}", path.display())))
+}
+
 fn free_loopback_port() -> anyhow::Result<u16> {
     let listener = std::net::TcpListener::bind("127.0.0.1:0")
         .map_err(|e| anyhow::anyhow!("finding a free loopback port: {e}"))?;

@@ -356,6 +356,10 @@ pub struct Placeholders {
     /// `{nav_link}`: the emulated NAV-200's pty link, in the domain's run
     /// directory.
     pub nav_link: Option<String>,
+    /// `{params}`: the run's parameter file (`agv launch --params`, tuned
+    /// by the scenario), written into the domain's run directory, so every
+    /// service and the reference simulation are configured alike.
+    pub params: Option<String>,
 }
 
 impl LaunchSpec {
@@ -444,9 +448,10 @@ fn expand_arg(arg: &str, values: &Placeholders) -> Result<String, String> {
             "report" => values.report.clone().ok_or_else(missing)?,
             "lms_port" => values.lms_port.map(|p| p.to_string()).ok_or_else(missing)?,
             "nav_link" => values.nav_link.clone().ok_or_else(missing)?,
+            "params" => values.params.clone().ok_or_else(missing)?,
             other => {
                 return Err(format!(
-                    "unknown placeholder {{{other}}} (known: {{scenario}}, {{time_scale}}, {{start}}, {{report}}, {{lms_port}}, {{nav_link}})"
+                    "unknown placeholder {{{other}}} (known: {{scenario}}, {{time_scale}}, {{start}}, {{report}}, {{lms_port}}, {{nav_link}}, {{params}})"
                 ));
             }
         };
@@ -485,6 +490,7 @@ mod tests {
             report: None,
             lms_port: Some(4242),
             nav_link: None,
+            params: None,
         };
         assert_eq!(
             expand_arg("--start={start}", &values).as_deref(),

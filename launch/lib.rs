@@ -3,6 +3,7 @@
 //! `clean`) look into a running domain. `main.rs` only parses and maps the
 //! outcome to an exit code ([`exit`]).
 pub mod alloc_count;
+pub mod args;
 pub mod cli;
 pub mod context;
 pub mod exit;
@@ -11,6 +12,7 @@ pub mod launcher;
 pub mod launchfile;
 pub mod launchlock;
 pub mod mission;
+pub mod params;
 pub mod plot;
 pub mod profile;
 pub mod record;

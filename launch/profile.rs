@@ -1,5 +1,5 @@
 //! `agv profile`: the thesis' controller test, in process.
-use crate::cli::ProfileArgs;
+use crate::args::ProfileArgs;
 use crate::exit::{self, Outcome};
 use agv_shared::params::Params;
 use agv_wheels::profile;

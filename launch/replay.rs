@@ -1,19 +1,17 @@
 //! `agv replay FILE.mcap`: the recorded scans and poses fed back through
-//! the tracker and the planner, in process, decision by decision on the
-//! recorded clock, and what they compute now compared with what they
-//! computed then. Each track list names the pose its scan was placed with,
+//! the tracker and planner nodes (the code the processes run), decision by
+//! decision on the recorded clock, and what they compute now compared with
+//! what they computed then. Each track list names the pose its scan was placed with,
 //! each drive command the scan, pose, track list and goal it was decided
 //! on, so the replay gives every step exactly the inputs the live process
 //! had; with the same code and configuration every output is bit for bit
 //! the recorded one. A regression tool: change the tracker or the planner,
 //! replay a run, and see where the vehicle would have done otherwise.
-use crate::cli::PlannerArgs;
+use crate::args::PlannerArgs;
 use crate::exit::{self, Failure, Outcome};
 use crate::record::file::Recording;
-use agv_planner::{Inputs, Planner};
+use agv_planner::node::PlannerNode;
 use agv_shared::msg::{CommandOrigin, DriveCommand, FusedPose, Goal, ScanFrame, TrackList, inputs};
-use agv_tracker::segment::Pose;
-use agv_tracker::tracker::{Tracker, TrackerConfig};
 use anyhow::anyhow;
 use clap::Args;
 use std::collections::HashMap;
@@ -134,11 +132,15 @@ pub fn compare(
         }
     };
 
-    // The tracker, list by list; its lists feed the planner below, so a
-    // tracker change reaches the drive commands.
-    let mut tracker = Tracker::new(TrackerConfig::default());
+    // The tracker node, list by list: each recorded list names its scan and
+    // pose; its lists feed the planner below, so a tracker change reaches
+    // the drive commands.
+    let tracker_args = crate::cli::TrackerArgs {
+        params: args.params.clone(),
+        pose_tolerance_ms: None,
+    };
+    let mut tracker = crate::services::tracker::tracker_node(&tracker_args)?;
     let mut replayed_lists: HashMap<u64, Box<TrackList>> = HashMap::new();
-    let mut list = Box::<TrackList>::default();
     for (_, recorded) in &recorded_lists {
         let stamp = recorded.header.stamp_ns;
         let (Some(scan), Some(pose)) = (scans.get(&stamp), poses.get(&recorded.pose_stamp_ns))
@@ -148,17 +150,16 @@ pub fn compare(
                 stamp as f64 * 1e-9
             )));
         };
-        let pose = Pose {
-            x: pose.x_m,
-            y: pose.y_m,
-            heading: pose.heading_rad,
-        };
-        tracker.step(scan, pose, stamp as f64 * 1e-9, &mut list);
-        // What the tracker service adds on publishing.
-        list.header = recorded.header;
-        list.scan_seq = scan.header.seq;
-        list.pose_stamp_ns = recorded.pose_stamp_ns;
+        tracker.on_pose(pose);
         out.track_lists += 1;
+        let list = match tracker.on_scan(scan) {
+            Ok(list) => Box::new(*list),
+            Err(why) => {
+                out.track_lists_differing += 1;
+                note(&mut out, format!("tracks at {:.3} s: recorded, none now ({why:?})", stamp as f64 * 1e-9));
+                continue;
+            }
+        };
         if !same_tracks(&list, recorded) {
             out.track_lists_differing += 1;
             note(
@@ -171,10 +172,13 @@ pub fn compare(
                 ),
             );
         }
-        replayed_lists.insert(stamp, list.clone());
+        replayed_lists.insert(stamp, list);
     }
 
-    let mut planner = Planner::new(config);
+    // The planner node, decision by decision: each recorded command names
+    // the scan, pose, track list and goal it was decided on; those are
+    // handed to the node before its cycle at the command's time.
+    let mut planner = PlannerNode::new(config, fallback_goal);
     for (_, recorded) in commands
         .iter()
         .filter(|(_, c)| c.origin() == CommandOrigin::Planner)
@@ -187,35 +191,19 @@ pub fn compare(
                 now as f64 * 1e-9
             ))
         };
-        let scan = recorded_input(
-            wanted(inputs::SCAN),
-            &scans,
-            recorded.source_stamp_ns,
-            || missing("scan"),
-        )?;
-        let pose = recorded_input(wanted(inputs::POSE), &poses, recorded.pose_stamp_ns, || {
-            missing("pose")
-        })?;
-        let tracks = recorded_input(
-            wanted(inputs::TRACKS),
-            &replayed_lists,
-            recorded.tracks_stamp_ns,
-            || missing("track list"),
-        )?
-        .map(|list| &**list);
-        let goal = match wanted(inputs::GOAL) {
-            true => recorded_input(true, &goals, recorded.goal_stamp_ns, || missing("goal"))?,
-            false => fallback_goal.as_ref(),
-        };
-        let based_on = Inputs {
-            scan,
-            pose,
-            tracks,
-            goal,
-        };
-        let decision = planner.step(&based_on, now);
-        let valid_for = recorded.valid_until_ns.saturating_sub(now);
-        let replayed = decision.command(now, valid_for, &based_on, wanted(inputs::GOAL));
+        if let Some(goal) = recorded_input(wanted(inputs::GOAL), &goals, recorded.goal_stamp_ns, || missing("goal"))? {
+            planner.on_goal(goal);
+        }
+        if let Some(scan) = recorded_input(wanted(inputs::SCAN), &scans, recorded.source_stamp_ns, || missing("scan"))? {
+            planner.on_scan(scan);
+        }
+        if let Some(pose) = recorded_input(wanted(inputs::POSE), &poses, recorded.pose_stamp_ns, || missing("pose"))? {
+            planner.on_pose(pose);
+        }
+        if let Some(list) = recorded_input(wanted(inputs::TRACKS), &replayed_lists, recorded.tracks_stamp_ns, || missing("track list"))? {
+            planner.on_tracks(list);
+        }
+        let replayed = planner.tick(now).command;
         out.commands += 1;
         if !same_command(&replayed, recorded) {
             out.commands_differing += 1;

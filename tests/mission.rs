@@ -143,6 +143,7 @@ fn launch_drives_like_sim(scenario: &str, time_scale: &str, within_m: f64, recor
         assert!((l - r).abs() < 0.1 * r, "arrival {l:.1} s against {r:.1} s");
     }
     if recorded {
+        crate::streams::compare(&recording, std::path::Path::new(&path));
         crate::recording::check(&d, &recording, &launched);
         std::fs::remove_file(&recording).unwrap();
     }

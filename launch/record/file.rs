@@ -5,7 +5,8 @@
 //! `json`, schema encoding `jsonschema`), a metadata record `agv.recording`
 //! (domain, clock, scenario) and one `agv.recorder` with what was recorded,
 //! lost and dropped per topic.
-use super::{Taken, TopicCounts, foxglove};
+use super::foxglove;
+use super::sample::{Taken, TopicCounts};
 use agv_shared::msg::Sample;
 use anyhow::{Context as _, anyhow};
 use crossbeam_channel::Receiver;

@@ -7,7 +7,7 @@
 //! and sends a client only what it subscribed to. A client too slow to take
 //! its messages is dropped, never waited for.
 use super::{Taken, foxglove, open_taps, pump};
-use crate::cli::Common;
+use crate::args::Common;
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use anyhow::Context as _;

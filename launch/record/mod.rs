@@ -14,8 +14,11 @@ pub mod file;
 pub mod foxglove;
 #[cfg(feature = "live")]
 pub mod live;
+mod sample;
 
-use crate::cli::{Common, parse_duration};
+pub use sample::{Taken, TopicCounts};
+
+use crate::args::{Common, parse_duration};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::Clock;
@@ -72,50 +75,6 @@ pub const DEFAULT_TOPICS: &[&str] = &[
 /// run's clock (their newest sample), not sample by sample.
 const DECIMATED: &[&str] = &["pose/true", "motor/command", "motor/feedback", "clock"];
 const DECIMATE_NS: u64 = 10_000_000;
-
-/// A sample on its way to the writer.
-pub struct Taken {
-    topic: &'static str,
-    log_ns: u64,
-    sample: Box<dyn Recordable>,
-}
-
-/// A sample the writer can encode both ways.
-trait Recordable: Send {
-    fn type_name(&self) -> &'static str;
-    fn stamp_ns(&self) -> u64;
-    fn raw(&self) -> Result<Vec<u8>, postcard::Error>;
-    fn views(&self, topic: &str) -> Vec<foxglove::View>;
-}
-
-impl<T: Sample + Serialize> Recordable for T {
-    fn type_name(&self) -> &'static str {
-        T::TYPE_NAME
-    }
-    fn stamp_ns(&self) -> u64 {
-        self.header().stamp_ns
-    }
-    fn raw(&self) -> Result<Vec<u8>, postcard::Error> {
-        postcard::to_allocvec(self)
-    }
-    fn views(&self, topic: &str) -> Vec<foxglove::View> {
-        foxglove::views(topic, self, T::TYPE_NAME, || {
-            serde_json::to_value(self).unwrap_or_default()
-        })
-    }
-}
-
-/// Counters for one topic.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct TopicCounts {
-    /// Samples handed to the writer.
-    pub recorded: u64,
-    /// Samples the publisher sent that this subscriber never saw
-    /// (sequence gaps; not counted on decimated topics).
-    pub lost: u64,
-    /// Samples dropped because the writer fell behind.
-    pub dropped: u64,
-}
 
 trait Tap {
     fn topic(&self) -> &'static str;

@@ -1,6 +1,6 @@
 //! `agv drive SPEED HEADING_DEG`: publish drive commands at a rate, as the
 //! planner would; jog the vehicle or test the wheel loop.
-use crate::cli::{Common, DriveArgs, DriveModeArg};
+use crate::args::{Common, DriveArgs, DriveModeArg};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::{Clock, MonotonicClock};

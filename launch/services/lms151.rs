@@ -1,10 +1,11 @@
 //! `agv run lms151 --device HOST:PORT`: the LMS-151 driver process. The
-//! link (`agv_lms151::driver`) owns TCP, the session and reconnects; this
-//! file turns each LMDscandata into a scan sample and publishes it.
-use crate::cli::{Common, Lms151Args};
+//! link (`agv_lms151::driver`) owns TCP, the session and reconnects; the
+//! conversion (`agv_lms151::convert`, the same the reference simulation
+//! uses) turns each LMDscandata into a scan sample; this file publishes it.
+use crate::args::{Common, Lms151Args};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
-use agv_lms151::convert::{Mount, scan_age_us, to_scan_frame};
+use agv_lms151::convert::{Mount, first_beam_ns, to_scan_frame};
 use agv_lms151::driver::{Driver, DriverConfig, DriverStats, Events};
 use agv_lms151::scandata::ScanData;
 use agv_shared::clock::Clock;
@@ -32,11 +33,11 @@ impl Events for Publish<'_> {
             self.failures += 1;
             return;
         }
-        // Stamp the first beam: receipt minus the device's own time from
-        // first point to transmission, minus what passed since receipt.
-        let now = self.ctx.clock.now();
-        let back = Duration::from_micros(u64::from(scan_age_us(scan))) + received.elapsed();
-        let stamp = agv_shared::clock::Stamp(now.ns().saturating_sub(back.as_nanos() as u64));
+        // Stamped at the first beam: on the run's clock, the receipt is
+        // now minus what passed since.
+        let received_ns = (self.ctx.clock.now().ns())
+            .saturating_sub(received.elapsed().as_nanos() as u64);
+        let stamp = agv_shared::clock::Stamp(first_beam_ns(scan, received_ns));
         if self.scans.publish(*self.frame, stamp).is_err() {
             self.failures += 1;
         }
@@ -65,24 +66,25 @@ impl Events for Publish<'_> {
 
 /// Runs the driver until SIGINT/SIGTERM.
 pub fn run(common: &Common, args: &Lms151Args) -> Outcome {
+    let mut lms = crate::params::load(args.params.as_deref())?.lms151;
+    if let Some((x, y, yaw_deg)) = args.mount {
+        (lms.mount_x_m, lms.mount_y_m, lms.mount_yaw_deg) = (x, y, yaw_deg);
+    }
+    lms.range_max_m = args.range_max.unwrap_or(lms.range_max_m);
+    lms.frequency_hz = args.frequency_hz.unwrap_or(lms.frequency_hz);
     let ctx = Context::open(common, "lms151")?;
-    let (x, y, yaw_deg) = args.mount;
     let mut events = Publish {
         ctx: &ctx,
         scans: Publisher::new(&ctx.node, &topics::SCAN_FRONT).map_err(exit::runtime)?,
         heartbeat: HeartbeatSender::new(&ctx.node, "lms151").map_err(exit::runtime)?,
-        mount: Mount {
-            x_m: x as f32,
-            y_m: y as f32,
-            yaw_rad: (yaw_deg as f32).to_radians(),
-        },
-        range_max_m: args.range_max as f32,
+        mount: Mount::from_params(&lms),
+        range_max_m: lms.range_max_m as f32,
         frame: Box::default(),
         failures: 0,
         last_scan: None,
     };
     let mut config = DriverConfig::new(&args.device);
-    config.frequency = args.frequency_hz * 100;
+    config.frequency = lms.frequency_hz * 100;
     let mut driver = Driver::new(config);
     tracing::info!(device = %args.device, "LMS-151 driver starting");
     driver.run(&mut events);

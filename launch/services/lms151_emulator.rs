@@ -1,5 +1,5 @@
 //! `agv run lms151-emulator`: an LMS-151 on TCP for the driver to talk to.
-use crate::cli::Lms151EmulatorArgs;
+use crate::args::Lms151EmulatorArgs;
 use crate::exit::{self, Outcome};
 use agv_lms151::emulator::{Device, Faults, UniformSource, serve};
 use anyhow::Context as _;

@@ -1,16 +1,17 @@
 //! `agv run nav200 --port PATH`: the NAV-200 driver process. The link
-//! (`agv_nav200::driver`) owns the port and the polling; this file
-//! publishes each outcome on pose/nav: a valid fix, "no position" or a
-//! timeout, so consumers never mistake a stale pose for a fresh one. The
-//! NAV-200 is taken to be mounted over the axle midpoint.
-use crate::cli::{Common, Nav200Args};
+//! (`agv_nav200::driver`) owns the port and the polling; the conversion
+//! (`agv_nav200::convert`, the same the reference simulation uses) makes
+//! each outcome a pose/nav sample: a valid fix, "no position" or a timeout,
+//! so consumers never mistake a stale pose for a fresh one. The NAV-200 is
+//! taken to be mounted over the axle midpoint.
+use crate::args::{Common, Nav200Args};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
+use agv_nav200::convert::{measured_at_ns, to_nav_pose};
 use agv_nav200::driver::{Driver, DriverConfig, DriverStats, Events, Poll};
-use agv_nav200::message::bdeg_to_rad;
 use agv_shared::clock::{Clock, Stamp};
 use agv_shared::heartbeat::HeartbeatSender;
-use agv_shared::msg::{NavPose, NavStatus, ServiceState};
+use agv_shared::msg::{NavPose, ServiceState};
 use agv_shared::topics;
 use agv_shared::transport::Publisher;
 use core::time::Duration;
@@ -30,38 +31,16 @@ struct Publish<'a> {
 const STALL: Duration = Duration::from_millis(250);
 
 impl Events for Publish<'_> {
-    fn poll(&mut self, outcome: Poll, requested: Instant, received: Instant, stats: &DriverStats) {
-        // The device measured somewhere between request and reply.
-        let back = received.elapsed() + (received - requested) / 2;
-        let stamp = Stamp(
-            self.ctx
-                .clock
-                .now()
-                .ns()
-                .saturating_sub(back.as_nanos() as u64),
-        );
-        let mut pose = NavPose {
-            driver_errors: stats.errors() as u32,
-            ..NavPose::default()
-        };
-        match outcome {
-            Poll::Position(p) if p.is_valid() => {
-                pose.x_m = f64::from(p.x_mm) / 1000.0;
-                pose.y_m = f64::from(p.y_mm) / 1000.0;
-                pose.heading_rad = bdeg_to_rad(p.orientation);
-                pose.quality = p.quality;
-                pose.reflectors_used = p.reflectors;
-                pose.status = NavStatus::Valid.into();
-                self.last_valid = Some(received);
-            }
-            Poll::Position(p) => {
-                pose.reflectors_used = p.reflectors;
-                pose.status = NavStatus::NoPosition.into();
-            }
-            Poll::Error => pose.status = NavStatus::NoPosition.into(),
-            Poll::Timeout => pose.status = NavStatus::Timeout.into(),
+    fn poll(&mut self, outcome: Poll, _requested: Instant, received: Instant, stats: &DriverStats) {
+        // Instants onto the run's clock.
+        let now_ns = self.ctx.clock.now().ns();
+        let on_clock = |t: Instant| now_ns.saturating_sub(t.elapsed().as_nanos() as u64);
+        let stamp_ns = measured_at_ns(on_clock(received));
+        let pose: NavPose = to_nav_pose(&outcome, stamp_ns, stats.errors() as u32);
+        if matches!(outcome, Poll::Position(p) if p.is_valid()) {
+            self.last_valid = Some(received);
         }
-        if let Err(e) = self.poses.publish(pose, stamp) {
+        if let Err(e) = self.poses.publish(pose, Stamp(stamp_ns)) {
             tracing::warn!("cannot publish: {e}");
         }
     }

@@ -2,7 +2,7 @@
 //! It answers each request as the device does; position requests are
 //! answered on the device's ~8 Hz measurement cycle, from reflector
 //! bearings measured around the plant's true pose (`pose/true`).
-use crate::cli::{Common, Nav200EmulatorArgs};
+use crate::args::{Common, Nav200EmulatorArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_nav200::device::Device;

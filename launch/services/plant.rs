@@ -1,7 +1,8 @@
 //! `agv run plant`: the simulated motor driver and vehicle. It applies the
 //! wheel loop's voltages to two BLDC motor models and the differential
-//! drive, and publishes encoder speeds and the true pose. Like a real
-//! driver it applies 0 V when motor commands stop arriving.
+//! drive, and publishes encoder speeds (with the scenario's encoder noise,
+//! `--scenario`) and the true pose. Like a real driver it applies 0 V when
+//! motor commands stop arriving.
 //!
 //! With `--clock sim` it also owns simulated time, in lock-step with the
 //! wheel loop: publish feedback and the tick for t_k, wait (bounded, in wall
@@ -14,17 +15,17 @@
 //! so simulated time never runs backwards and the vehicle is where it was
 //! (an orderly exit removes the record; `agv launch` clears a crashed
 //! run's when a run starts; `agv clean` too).
-use crate::cli::{ClockKind, Common, PlantArgs};
+use crate::args::{ClockKind, Common, PlantArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use crate::rt::PeriodicTimer;
 use agv_shared::clock::{Clock, MonotonicClock, SimClockSource, Stamp};
 use agv_shared::heartbeat::HeartbeatSender;
-use agv_shared::msg::{FusedPose, MotorCommand, MotorFeedback, ServiceState};
-use agv_shared::params::Params;
+use agv_shared::msg::{MotorCommand, ServiceState};
+use agv_sim::sensors::Encoders;
 use agv_shared::topics;
 use agv_shared::transport::{Input, Publisher, Subscriber};
-use agv_wheels::kinematics::{DiffDrive, Pose2, wrap_angle};
+use agv_wheels::kinematics::{DiffDrive, Pose2};
 use agv_wheels::model::MotorModel;
 use agv_wheels::plant::{Plant, PlantState};
 use core::time::Duration;
@@ -35,9 +36,10 @@ const STEP: Duration = Duration::from_millis(1);
 
 /// Runs until SIGINT/SIGTERM.
 pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
-    let params = match &args.params {
-        Some(path) => Params::load(path).map_err(exit::config)?,
-        None => Params::default(),
+    let params = crate::params::load(args.params.as_deref())?;
+    let mut encoders = match &args.scenario {
+        Some(path) => Encoders::of(&agv_sim::Scenario::load(path).map_err(exit::config)?),
+        None => Encoders::exact(),
     };
     let ctx = Context::open(common, "plant")?;
     let mut feedback = Publisher::new(&ctx.node, &topics::MOTOR_FEEDBACK).map_err(exit::runtime)?;
@@ -110,14 +112,10 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
             None => ctx.clock.now(),
         };
         let wheels = plant.wheels();
-        let sample = MotorFeedback {
-            command_seq: latest.map_or(0, |c| c.header.seq),
-            left_radps: wheels.left as f32,
-            right_radps: wheels.right as f32,
-            ..MotorFeedback::default()
-        };
+        let command_seq = latest.map_or(0, |c| c.header.seq);
+        let sample = encoders.feedback((wheels.left, wheels.right), command_seq, now.ns());
         feedback.publish(sample, now).map_err(exit::runtime)?;
-        publish_truth(&mut truth, &plant, now).map_err(exit::runtime)?;
+        truth.publish(plant.truth(now.ns()), now).map_err(exit::runtime)?;
         if let Some(source) = &mut sim {
             source.publish().map_err(exit::runtime)?;
         }
@@ -152,12 +150,7 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
                 .drain(|c| latest = Some(*c))
                 .map_err(exit::runtime)?;
         }
-        let (left_v, right_v) = match latest {
-            Some(c) if c.enabled != 0 && c.valid_until_ns >= now.ns() => {
-                (f64::from(c.left_v), f64::from(c.right_v))
-            }
-            _ => (0.0, 0.0),
-        };
+        let (left_v, right_v) = Plant::applied(latest.as_ref(), now.ns());
         if let Some(p) = &mut pacing {
             p.before_step(now.ns()).map_err(exit::runtime)?;
         }
@@ -226,25 +219,4 @@ fn read_record(path: &std::path::Path) -> Option<(u64, u64, PlantState)> {
         },
     };
     state.is_finite().then_some((seq, t_ns, state))
-}
-
-fn publish_truth(
-    truth: &mut Publisher<FusedPose>,
-    plant: &Plant,
-    now: Stamp,
-) -> Result<u64, agv_shared::transport::TransportError> {
-    let pose = plant.pose();
-    let (v, omega) = plant.twist();
-    truth.publish(
-        FusedPose {
-            x_m: pose.x,
-            y_m: pose.y,
-            heading_rad: wrap_angle(pose.heading),
-            v_mps: v,
-            omega_radps: omega,
-            status: agv_shared::msg::PoseStatus::Tracking.into(),
-            ..FusedPose::default()
-        },
-        now,
-    )
 }

@@ -1,7 +1,7 @@
 //! `agv run scan-pattern`: a stand-in scanner for tests and tool checks. Each
 //! field of scan `seq` is a function of `seq` ([`pattern`]), so a receiver in
 //! another process can check every byte it got.
-use crate::cli::{Common, ScanPatternArgs};
+use crate::args::{Common, ScanPatternArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::Clock;

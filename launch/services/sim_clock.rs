@@ -1,6 +1,6 @@
 //! `agv run sim-clock`: simulated time for processes started with
 //! `--clock sim`, paced to the wall clock times `--time-scale`.
-use crate::cli::{Common, SimClockArgs};
+use crate::args::{Common, SimClockArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::{SimClockSource, Stamp};

@@ -5,7 +5,7 @@
 //! scanner's mount) and the NAV-200 on a pty (bearings to the scenario's
 //! reflectors). It judges the run on the true pose (collision, clearance,
 //! goal, time limit) and writes the report with `--report`.
-use crate::cli::{ClockKind, Common, WorldArgs};
+use crate::args::{ClockKind, Common, WorldArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_lms151::emulator::{Device as LmsDevice, Faults as LmsFaults, ScanSource};
@@ -16,7 +16,6 @@ use agv_shared::clock::Clock;
 use agv_shared::heartbeat::HeartbeatSender;
 use agv_shared::msg::ServiceState;
 use agv_shared::noise::Noise;
-use agv_shared::params::Params;
 use agv_shared::topics;
 use agv_shared::transport::Subscriber;
 use agv_sim::Scenario;
@@ -137,6 +136,7 @@ fn read_verdict(path: &std::path::Path) -> Option<agv_sim::judge::JudgeState> {
 /// Runs until SIGINT/SIGTERM.
 pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let scenario = Arc::new(Scenario::load(&args.scenario).map_err(exit::config)?);
+    let params = crate::params::load(args.params.as_deref())?;
     let listener = TcpListener::bind(&args.lms_listen)
         .with_context(|| format!("listening on {}", args.lms_listen))
         .map_err(exit::config)?;
@@ -172,9 +172,9 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
     let lms = {
         let mut source = WorldScan {
             scenario: Arc::clone(&scenario),
-            mount: ScannerMount {
-                x_m: args.lms_mount.0,
-                y_m: args.lms_mount.1,
+            mount: match args.lms_mount {
+                Some((x_m, y_m)) => ScannerMount { x_m, y_m },
+                None => ScannerMount::from_params(&params.lms151),
             },
             shared: Arc::clone(&shared),
             noise: Noise::new(scenario.seed),
@@ -218,7 +218,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         })
     };
 
-    let vehicle = Params::default().vehicle;
+    let vehicle = params.vehicle;
     let mut judge = Judge::new(
         &scenario,
         vehicle.footprint_length_m,

@@ -1,5 +1,5 @@
 //! `agv clean`: remove a domain's shared memory completely.
-use crate::cli::{CleanArgs, Common};
+use crate::args::{CleanArgs, Common};
 use crate::exit::{self, Outcome};
 use agv_shared::domain::{Domain, DomainError};
 

@@ -1,6 +1,6 @@
 //! `agv echo TOPIC`: print samples as they arrive.
 use super::{follow, unknown_topic};
-use crate::cli::{Common, EchoArgs};
+use crate::args::{Common, EchoArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome, is_broken_pipe};
 use agv_shared::clock::{Clock, MonotonicClock, Stamp};

@@ -1,7 +1,7 @@
 //! `agv goal X Y`: hands the planner a goal on the `goal` topic. Waits for
 //! a planner to listen (bounded), publishes, and stays a moment so the
 //! sample is taken before the publisher goes away.
-use crate::cli::{Common, GoalArgs};
+use crate::args::{Common, GoalArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::Clock;

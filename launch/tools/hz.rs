@@ -1,6 +1,6 @@
 //! `agv hz TOPIC`: rate and age, like `ros2 topic hz`.
 use super::{follow, unknown_topic};
-use crate::cli::{Common, HzArgs};
+use crate::args::{Common, HzArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome, is_broken_pipe};
 use agv_shared::clock::{Clock, MonotonicClock, Stamp};

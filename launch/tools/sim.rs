@@ -1,6 +1,6 @@
 //! `agv sim SCENARIO`: the reference simulation ([`crate::reference`]) with
 //! a progress line on a terminal, the one-line summary and the report.
-use crate::cli::SimArgs;
+use crate::args::SimArgs;
 use crate::exit::{self, Outcome};
 use crate::reference::{self, Progress};
 use agv_shared::params::Params;

@@ -3,7 +3,7 @@
 //! launcher's `launcher/state` what it supervises: restarts per service,
 //! and the services that should run but do not beat (waiting, starting,
 //! given up). The launcher beats too, as `launcher`.
-use crate::cli::{Common, StatusArgs};
+use crate::args::{Common, StatusArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::MonotonicClock;

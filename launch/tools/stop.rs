@@ -10,7 +10,7 @@
 //! release counts only if decided after the newest latch. Both commands
 //! publish first and then wait for the wheel loop to confirm (its
 //! `wheels/state` latch bits).
-use crate::cli::{Common, StopArgs};
+use crate::args::{Common, StopArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::{Clock, MonotonicClock};

@@ -1,5 +1,5 @@
 //! `agv topics`: which topics have live publishers in the domain.
-use crate::cli::{Common, TopicsArgs};
+use crate::args::{Common, TopicsArgs};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::msg::Sample;

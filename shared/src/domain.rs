@@ -11,6 +11,7 @@
 //!
 //! Shared memory is owner read/write only unless agv is built with the
 //! `world-accessible-shm` feature (iceoryx2's `dev_permissions`).
+use crate::transport::error::TransportError;
 use iceoryx2::config::Config;
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
@@ -186,20 +187,15 @@ impl Domain {
     }
 
     /// Creates a node in this domain; `node_name` is a label for tools.
-    pub fn node(
-        &self,
-        node_name: &str,
-    ) -> Result<Node<ipc::Service>, crate::transport::TransportError> {
-        self.ensure_root()
-            .map_err(|e| crate::transport::TransportError::Node {
-                domain: self.name.clone(),
-                cause: e.to_string(),
-            })?;
-        let node_name =
-            NodeName::new(node_name).map_err(|e| crate::transport::TransportError::Node {
-                domain: self.name.clone(),
-                cause: format!("node name {node_name:?}: {e:?}"),
-            })?;
+    pub fn node(&self, node_name: &str) -> Result<Node<ipc::Service>, TransportError> {
+        self.ensure_root().map_err(|e| TransportError::Node {
+            domain: self.name.clone(),
+            cause: e.to_string(),
+        })?;
+        let node_name = NodeName::new(node_name).map_err(|e| TransportError::Node {
+            domain: self.name.clone(),
+            cause: format!("node name {node_name:?}: {e:?}"),
+        })?;
         let node = NodeBuilder::new()
             .name(&node_name)
             .config(&self.config)
@@ -207,7 +203,7 @@ impl Domain {
             // `Node::wait` and the wait loop.
             .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
             .create::<ipc::Service>()
-            .map_err(|e| crate::transport::TransportError::Node {
+            .map_err(|e| TransportError::Node {
                 domain: self.name.clone(),
                 cause: format!("{e:?}"),
             })?;
@@ -379,7 +375,7 @@ impl Domain {
                     pids,
                 });
             }
-            report.dead_nodes_cleaned = crate::transport::cleanup_dead_nodes(self).cleaned;
+            report.dead_nodes_cleaned = cleanup_dead_nodes(self).cleaned;
         }
         let record = self.operator_stop_record();
         for path in self.leftovers() {
@@ -400,6 +396,40 @@ impl Domain {
         }
         Ok(report)
     }
+}
+
+/// What a dead-node sweep did.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct CleanupReport {
+    /// Dead nodes whose resources were removed.
+    pub cleaned: usize,
+    /// Dead nodes that could not be cleaned (permissions, or being cleaned
+    /// by someone else).
+    pub failed: usize,
+    /// Live nodes seen.
+    pub alive: usize,
+}
+
+/// Removes the resources of every dead node in the domain (iceoryx2 has no
+/// background thread: someone must do this after a crash, and the launcher
+/// does it after every child exit).
+pub fn cleanup_dead_nodes(domain: &Domain) -> CleanupReport {
+    let mut report = CleanupReport::default();
+    let listed = Node::<ipc::Service>::list(domain.config(), |state| {
+        match state {
+            NodeState::Alive(_) => report.alive += 1,
+            NodeState::Dead(view) => match view.try_remove_stale_resources() {
+                Ok(()) => report.cleaned += 1,
+                Err(_) => report.failed += 1,
+            },
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => report.failed += 1,
+        }
+        CallbackProgression::Continue
+    });
+    if let Err(e) = listed {
+        tracing::warn!(domain = domain.name(), "cannot list nodes: {e:?}");
+    }
+    report
 }
 
 /// Refuses a directory another user owns, one others may write, or a link

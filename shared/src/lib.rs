@@ -8,13 +8,15 @@
 //! * [`transport`]: publishers, subscribers, the wait loop, freshness and
 //!   dead-node cleanup built on iceoryx2 with the project's defaults;
 //! * [`clock`]: the run's clock (monotonic wall clock or simulated clock);
-//! * [`params`]: the thesis vehicle and motor as typed, validated defaults.
+//! * [`params`]: the thesis vehicle and motor as typed, validated defaults;
+//! * [`geometry`]: the planar pose, angle wrap and distance the services share.
 //!
 //! Nothing here owns an algorithm; services do.
 #![warn(missing_docs)]
 
 pub mod clock;
 pub mod domain;
+pub mod geometry;
 pub mod heartbeat;
 pub mod msg;
 pub mod noise;

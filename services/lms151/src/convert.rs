@@ -15,6 +15,17 @@ pub struct Mount {
     pub yaw_rad: f32,
 }
 
+impl Mount {
+    /// The mount a parameter file's `[lms151]` section gives.
+    pub fn from_params(p: &agv_shared::params::Lms151Params) -> Self {
+        Self {
+            x_m: p.mount_x_m as f32,
+            y_m: p.mount_y_m as f32,
+            yaw_rad: (p.mount_yaw_deg as f32).to_radians(),
+        }
+    }
+}
+
 /// Fills `out` from `scan` (header left to the publisher). Returns false
 /// when the telegram has no DIST1 channel.
 pub fn to_scan_frame(
@@ -65,6 +76,14 @@ pub fn to_scan_frame(
         out.intensities[i] = rssi.and_then(|r| r.values.get(i)).copied().unwrap_or(0);
     }
     true
+}
+
+/// When the first beam was measured, on the clock `received_ns` is on:
+/// the receipt minus the device's own time from first beam to
+/// transmission (the scan's stamp, as the driver and the simulation
+/// publish it).
+pub fn first_beam_ns(scan: &ScanData, received_ns: u64) -> u64 {
+    received_ns.saturating_sub(u64::from(scan_age_us(scan)) * 1000)
 }
 
 /// Microseconds from the first point to transmission (u32 clock, wraps).

@@ -98,6 +98,17 @@ impl Device {
     /// The next scan telegram from `source`, transmitted at `now` (the
     /// device's microsecond clock, which wraps after about 71 minutes).
     pub fn scan(&mut self, source: &mut dyn ScanSource, streamed: bool, now: Duration) -> String {
+        self.scan_data(source, streamed, now).format()
+    }
+
+    /// The next scan as the device's telegram content, before encoding:
+    /// what the reference simulation hands the driver's conversion.
+    pub fn scan_data(
+        &mut self,
+        source: &mut dyn ScanSource,
+        streamed: bool,
+        now: Duration,
+    ) -> ScanData {
         let n = self.beams();
         let mut ranges = vec![0u16; n];
         source.fill(
@@ -108,8 +119,12 @@ impl Device {
         );
         self.telegram_counter = self.telegram_counter.wrapping_add(1);
         self.scan_counter = self.scan_counter.wrapping_add(1);
+        // The source casts the whole sweep at `now`, so the telegram says
+        // it was measured then: a real device's first beam is ~0.75 of a
+        // period older than its transmission, and saying so here made
+        // every emulated scan 30 ms older than its content (the driver
+        // stamps by what the telegram says, `convert::first_beam_ns`).
         let now_us = now.as_micros() as u32;
-        let scan_us = (1e8 / f64::from(self.frequency) * 0.75) as u32;
         ScanData {
             streamed,
             version: 1,
@@ -118,7 +133,7 @@ impl Device {
             status: [0, 0],
             telegram_counter: self.telegram_counter,
             scan_counter: self.scan_counter,
-            time_since_start_us: now_us.wrapping_sub(scan_us),
+            time_since_start_us: now_us,
             time_of_transmission_us: now_us,
             inputs: [0, 0],
             outputs: [7, 0],
@@ -141,7 +156,6 @@ impl Device {
             time: None,
             event: None,
         }
-        .format()
     }
 
     /// The reply to one request (none for telegrams that want none).

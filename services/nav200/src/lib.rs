@@ -3,6 +3,7 @@
 //! and replies the driver and the emulator exchange. No serial port here.
 #![warn(missing_docs)]
 
+pub mod convert;
 pub mod device;
 pub mod driver;
 pub mod emulator;

@@ -3,6 +3,7 @@
 //! and solves for (x, y, heading) by least squares over all of them
 //! (Gauss-Newton, multi-start for the first fix, then from the last fix).
 //! Fewer than three reflectors: no position, as the device reports it.
+use agv_shared::geometry::wrap_angle as wrap;
 
 /// Closest reflector the device uses, m.
 pub const MIN_RANGE_M: f64 = 1.2;
@@ -22,11 +23,6 @@ pub struct Fix {
     pub residual_rad: f64,
     /// Reflectors used.
     pub used: usize,
-}
-
-fn wrap(a: f64) -> f64 {
-    let w = (a + core::f64::consts::PI).rem_euclid(core::f64::consts::TAU);
-    w - core::f64::consts::PI
 }
 
 /// The reflectors visible from `pose` (x, y) and their relative bearings.

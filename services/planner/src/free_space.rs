@@ -6,7 +6,7 @@
 //! margin already in them, and rejects gaps narrower than the vehicle.
 //!
 //! Headings outside the scanner's field of view are unknown: never free.
-use crate::wrap;
+use agv_shared::geometry::{dist, wrap_angle as wrap};
 use core::f64::consts::{PI, TAU};
 
 /// The free distance per heading around one origin.
@@ -183,7 +183,7 @@ impl FreeSpace {
     /// Kamon's d_reach: the smallest distance to `goal` of any point the
     /// vehicle can drive to in a straight line from here.
     pub fn reach_distance(&self, goal: [f64; 2]) -> f64 {
-        let mut best = crate::dist(self.origin, goal);
+        let mut best = dist(self.origin, goal);
         for k in 0..self.bins() {
             if !self.known[k] || self.free[k] <= 0.0 {
                 continue;
@@ -192,7 +192,7 @@ impl FreeSpace {
             let along = (goal[0] - self.origin[0]) * c + (goal[1] - self.origin[1]) * s;
             let t = along.clamp(0.0, self.free[k]);
             let p = [self.origin[0] + t * c, self.origin[1] + t * s];
-            best = best.min(crate::dist(p, goal));
+            best = best.min(dist(p, goal));
         }
         best
     }

@@ -10,11 +10,14 @@
 //! * [`collision`]: the thesis' collision prediction (Eqs. 4.13-4.17);
 //! * [`velocity`]: the moving-obstacle policy (pass ahead, slow down, wait,
 //!   steer around) over a short horizon with the acceleration limit;
-//! * [`planner`]: goal, arrival, stale inputs and the mission state.
+//! * [`planner`]: goal, arrival, stale inputs and the mission state;
+//! * [`node`]: the planner as the process, the simulation and replay run it
+//!   (latest inputs, pairing tracks with their scan and pose, the command).
 #![warn(missing_docs)]
 
 pub mod collision;
 pub mod free_space;
+pub mod node;
 pub mod perception;
 pub mod planner;
 pub mod tangent_bug;
@@ -22,23 +25,7 @@ pub mod velocity;
 
 pub use planner::{Decision, Inputs, Planner, PlannerConfig};
 
-/// A planar pose in the world frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Pose {
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// Heading from +x, counter-clockwise, rad.
-    pub heading: f64,
-}
-
-/// Wraps an angle to (-pi, pi].
-pub fn wrap(a: f64) -> f64 {
-    let w = (a + core::f64::consts::PI).rem_euclid(core::f64::consts::TAU);
-    w - core::f64::consts::PI
-}
-
-pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
+/// A planar pose in the world frame (the shared one).
+pub use agv_shared::geometry::Pose;
+/// Wraps an angle to [-pi, pi) (the shared one).
+pub use agv_shared::geometry::wrap_angle as wrap;

@@ -2,7 +2,7 @@
 //! scan as world points with those obstacles masked out, so that tangent
 //! bug only ever reasons about static geometry (algorithms.md §1.6.4: a
 //! walking person must not start boundary following "around a person").
-use crate::Pose;
+use agv_shared::geometry::{Pose, dist};
 use agv_shared::msg::{BeamStatus, ScanFrame, TrackClass, TrackList, TrackState};
 
 /// A moving obstacle for the velocity policy.
@@ -93,7 +93,7 @@ pub fn static_points(
         let p = [pose.x + c * lx - s * ly, pose.y + s * lx + c * ly];
         let masked = movers
             .iter()
-            .any(|m| crate::dist(p, m.position) < m.radius + 2.0 * m.sigma + mask_margin_m);
+            .any(|m| dist(p, m.position) < m.radius + 2.0 * m.sigma + mask_margin_m);
         if !masked {
             out.push(p);
         }

@@ -10,7 +10,7 @@ use crate::free_space::FreeSpace;
 use crate::perception::{MovingObstacle, field_of_view, moving_obstacles, static_points};
 use crate::tangent_bug::{Behaviour, BugConfig, TangentBug};
 use crate::velocity::{Action, Policy, PolicyConfig, Vehicle};
-use crate::{Pose, dist, wrap};
+use agv_shared::geometry::{Pose, dist, wrap_angle as wrap};
 use agv_shared::msg::{
     CommandOrigin, DriveCommand, DriveMode, FusedPose, Goal, Header, MissionState, PoseStatus,
     ScanFrame, TrackList, inputs,
@@ -87,6 +87,33 @@ impl Default for PlannerConfig {
             bug: BugConfig::default(),
             policy: PolicyConfig::default(),
         }
+    }
+}
+
+impl PlannerConfig {
+    /// The configuration a parameter file gives: the vehicle's footprint
+    /// and limits (`[vehicle]`) and the planner's own section; speeds at
+    /// most the vehicle's top speed.
+    pub fn from_params(params: &agv_shared::params::Params) -> Self {
+        let (v, p) = (&params.vehicle, &params.planner);
+        let mut config = Self::default();
+        config.footprint.half_length = v.footprint_length_m / 2.0;
+        config.footprint.half_width = v.footprint_width_m / 2.0;
+        config.inflation_m = p.inflation_m;
+        config.range_m = p.range_m;
+        config.cruise_mps = p.cruise_mps.min(v.max_speed_mps);
+        config.goal_tolerance_m = p.goal_tolerance_m;
+        config.command_valid_s = p.command_valid_s;
+        config.scan_timeout_s = p.scan_timeout_s;
+        config.pose_timeout_s = p.pose_timeout_s;
+        config.tracks_timeout_s = p.tracks_timeout_s;
+        config.nav_timeout_s = p.nav_timeout_s;
+        config.dead_reckoning_mps = p.dead_reckoning_mps;
+        config.policy.max_speed_mps = p.max_speed_mps.min(v.max_speed_mps);
+        config.policy.accel_mps2 = v.max_accel_mps2;
+        config.policy.decel_mps2 = v.stop_decel_mps2;
+        config.policy.turn_rate_radps = v.max_turn_rate_radps;
+        config
     }
 }
 

@@ -19,7 +19,7 @@
 //! better) is what keeps a noisy scan from toggling the behaviours
 //! (§1.6.1).
 use crate::free_space::{Endpoint, FreeSpace};
-use crate::{dist, wrap};
+use agv_shared::geometry::{dist, wrap_angle as wrap};
 
 /// Tangent bug's tuning.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -23,11 +23,10 @@
 //!    nearly alike, and noise in the track must not decide the side.
 //!
 //! Nothing safe: stop.
-use crate::Pose;
 use crate::collision::Footprint;
 use crate::free_space::FreeSpace;
 use crate::perception::MovingObstacle;
-use crate::wrap;
+use agv_shared::geometry::{Pose, wrap_angle as wrap};
 
 /// The policy's tuning.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,5 +9,6 @@ pub mod scenario;
 pub mod scenario_check;
 pub mod sensors;
 pub mod tracking;
+pub mod tuning;
 
 pub use scenario::{Motion, Obstacle, Scenario, ScenarioError, Shape};

@@ -3,7 +3,7 @@
 //! scenario's range noise.
 use crate::raycast::Geometry;
 use crate::scenario::Scenario;
-use agv_shared::msg::{BeamStatus, ScanFrame};
+use agv_shared::msg::{Header, MotorFeedback};
 use agv_shared::noise::Noise;
 
 /// The LMS-151's own maximum range (the scenario's `lms_max_range_m` is the
@@ -17,6 +17,65 @@ pub struct ScannerMount {
     pub x_m: f64,
     /// y from the axle midpoint, m.
     pub y_m: f64,
+}
+
+impl ScannerMount {
+    /// The mount a parameter file's `[lms151]` section gives (the world
+    /// casts along the vehicle's axis: a yawed mount turns only the
+    /// driver's angles).
+    pub fn from_params(p: &agv_shared::params::Lms151Params) -> Self {
+        Self {
+            x_m: p.mount_x_m,
+            y_m: p.mount_y_m,
+        }
+    }
+}
+
+/// The motor driver's encoder speeds: each wheel's true speed with the
+/// scenario's relative noise (seeded from the scenario's seed + 2, as in
+/// every simulation of it), drawn left then right.
+#[derive(Debug, Clone)]
+pub struct Encoders {
+    noise: Noise,
+    relative: f64,
+}
+
+impl Encoders {
+    /// The encoders of `scenario`.
+    pub fn of(scenario: &Scenario) -> Self {
+        Self {
+            noise: Noise::new(scenario.seed.wrapping_add(2)),
+            relative: scenario.sensors.encoder_noise,
+        }
+    }
+
+    /// Exact speeds.
+    pub fn exact() -> Self {
+        Self {
+            noise: Noise::new(0),
+            relative: 0.0,
+        }
+    }
+
+    /// The `motor/feedback` sample at `now_ns` for true wheel speeds
+    /// (left, right, rad/s), answering the motor command `command_seq`.
+    pub fn feedback(&mut self, wheels_radps: (f64, f64), command_seq: u64, now_ns: u64) -> MotorFeedback {
+        let (mut left, mut right) = wheels_radps;
+        if self.relative != 0.0 {
+            left *= 1.0 + self.noise.gaussian(self.relative);
+            right *= 1.0 + self.noise.gaussian(self.relative);
+        }
+        MotorFeedback {
+            header: Header {
+                seq: 0,
+                stamp_ns: now_ns,
+            },
+            command_seq,
+            left_radps: left as f32,
+            right_radps: right as f32,
+            ..MotorFeedback::default()
+        }
+    }
 }
 
 /// The ranges (mm, 0 = no echo) for beams at `first_lms_deg + i *
@@ -67,40 +126,3 @@ pub fn nav_bearing_sigma(scenario: &Scenario) -> f64 {
     (scenario.sensors.nav_position_noise_m / TYPICAL_REFLECTOR_RANGE_M)
         .min(scenario.sensors.nav_heading_noise_deg.to_radians())
 }
-
-/// The scan the LMS-151 driver would publish, without the protocol round
-/// trip: 1081 beams over 270 deg at 0.25 deg (the driver's 25 Hz
-/// configuration), ranges quantised to mm as the device sends them, echoes
-/// beyond the planning range marked so, no echo as no echo.
-pub fn scan_frame(
-    scenario: &Scenario,
-    mount: ScannerMount,
-    pose: (f64, f64, f64),
-    t_s: f64,
-    noise: &mut Noise,
-    ranges_mm: &mut [u16; SCAN_BEAMS],
-    out: &mut ScanFrame,
-) {
-    scan_ranges_mm(scenario, mount, pose, t_s, -45.0, 0.25, noise, ranges_mm);
-    let range_max = scenario.sensors.lms_max_range_m as f32;
-    out.scan_frequency_hz = 25.0;
-    out.start_angle_rad = (-135f32).to_radians();
-    out.angle_step_rad = 0.25f32.to_radians();
-    out.range_max_m = range_max;
-    out.mount_x_m = mount.x_m as f32;
-    out.mount_y_m = mount.y_m as f32;
-    out.count = SCAN_BEAMS as u32;
-    for (i, &mm) in ranges_mm.iter().enumerate() {
-        let range = f32::from(mm) * 0.001;
-        let status = BeamStatus::of_reading(mm, range, range_max);
-        out.beam_status[i] = status.into();
-        out.ranges_m[i] = if status == BeamStatus::Valid {
-            range
-        } else {
-            0.0
-        };
-    }
-}
-
-/// Beams of the driver's 25 Hz configuration.
-pub const SCAN_BEAMS: usize = agv_shared::msg::SCAN_CAPACITY;

@@ -7,10 +7,13 @@
 //!   the position measurement matrix H = [1 0 0 0; 0 0 1 0]);
 //! * [`assign`]: optimal assignment (Hungarian) for gated global nearest
 //!   neighbour;
-//! * [`tracker`]: the lifecycle, classification and the output sample.
+//! * [`tracker`]: the lifecycle, classification and the output sample;
+//! * [`node`]: the tracker as the process, the simulation and replay run it
+//!   (pose history, pairing, stamps).
 #![warn(missing_docs)]
 
 pub mod assign;
 pub mod kalman;
 pub mod segment;
+pub mod node;
 pub mod tracker;

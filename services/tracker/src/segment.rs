@@ -76,16 +76,9 @@ pub struct Cluster {
     pub truncated: bool,
 }
 
-/// Where the scan was taken: vehicle pose (x, y, heading) in the world.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Pose {
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// Heading, rad.
-    pub heading: f64,
-}
+/// Where the scan was taken: vehicle pose (x, y, heading) in the world
+/// (the shared pose).
+pub use agv_shared::geometry::Pose;
 
 /// Breakpoint distance after a return at `range` with beam spacing `step`.
 pub fn breakpoint(config: &SegmentConfig, range: f64, step: f64) -> f64 {

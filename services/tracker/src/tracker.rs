@@ -59,6 +59,22 @@ impl Default for TrackerConfig {
     }
 }
 
+impl TrackerConfig {
+    /// The configuration a parameter file's `[tracker]` section gives
+    /// (segmentation and filter noise keep the thesis' values).
+    pub fn from_params(p: &agv_shared::params::TrackerParams) -> Self {
+        Self {
+            gate: p.gate,
+            confirm_hits: p.confirm_hits,
+            confirm_window: p.confirm_window,
+            delete_after_s: p.delete_after_s,
+            max_object_extent_m: p.max_object_extent_m,
+            moving_speed_mps: p.moving_speed_mps,
+            ..Self::default()
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Live {
     id: u32,
@@ -335,6 +351,12 @@ mod tests {
     use super::*;
     use agv_sim::raycast::Geometry;
     use agv_sim::scenario::Shape;
+
+    #[test]
+    fn the_default_parameter_file_gives_the_default_configuration() {
+        let params = agv_shared::params::TrackerParams::default();
+        assert_eq!(TrackerConfig::from_params(&params), TrackerConfig::default());
+    }
 
     /// A 1081-beam scan ray-cast from a vehicle at the origin facing +x.
     fn scan_of(shapes: &[([f64; 2], Shape)], noise: &mut agv_shared::noise::Noise) -> ScanFrame {

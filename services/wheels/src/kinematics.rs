@@ -19,16 +19,8 @@ pub struct WheelSpeeds {
     pub right: f64,
 }
 
-/// A planar pose.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Pose2 {
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// Heading from +x, counter-clockwise, rad (not wrapped).
-    pub heading: f64,
-}
+/// A planar pose (the shared one); the odometry's heading is not wrapped.
+pub use agv_shared::geometry::Pose as Pose2;
 
 impl DiffDrive {
     /// The configured vehicle.
@@ -80,7 +72,8 @@ impl DiffDrive {
     }
 }
 
-/// Wraps an angle to (-pi, pi].
+/// Wraps an angle to (-pi, pi]. Not `agv_shared::geometry::wrap_angle`,
+/// which maps pi to -pi and rounds differently near zero.
 pub fn wrap_angle(a: f64) -> f64 {
     let two_pi = core::f64::consts::TAU;
     let mut w = a.rem_euclid(two_pi);

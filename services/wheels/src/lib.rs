@@ -10,6 +10,7 @@ pub mod kinematics;
 pub mod latch;
 pub mod lqr;
 pub mod model;
+pub mod node;
 pub mod plant;
 pub mod profile;
 pub mod servo;

@@ -1,7 +1,8 @@
 //! The simulated vehicle: two BLDC motors integrated finer than the control
 //! period (RK4), and the differential drive on top. Used by `agv run plant`
 //! and by the in-process profile and simulation.
-use crate::kinematics::{DiffDrive, Pose2, WheelSpeeds};
+use crate::kinematics::{DiffDrive, Pose2, WheelSpeeds, wrap_angle};
+use agv_shared::msg::{FusedPose, Header, MotorCommand, PoseStatus};
 use crate::model::MotorModel;
 use nalgebra::Vector2;
 
@@ -116,6 +117,35 @@ impl Plant {
     /// Forward speed and turn rate.
     pub fn twist(&self) -> (f64, f64) {
         self.drive.forward(self.wheels())
+    }
+
+    /// The `pose/true` sample at `now_ns`: where the vehicle really is.
+    pub fn truth(&self, now_ns: u64) -> FusedPose {
+        let (v, omega) = self.twist();
+        FusedPose {
+            header: Header {
+                seq: 0,
+                stamp_ns: now_ns,
+            },
+            x_m: self.pose.x,
+            y_m: self.pose.y,
+            heading_rad: wrap_angle(self.pose.heading),
+            v_mps: v,
+            omega_radps: omega,
+            status: PoseStatus::Tracking.into(),
+            ..FusedPose::default()
+        }
+    }
+
+    /// The voltages a motor drive applies for `command` at `now_ns`: the
+    /// command's while it is enabled and valid, else 0 V.
+    pub fn applied(command: Option<&MotorCommand>, now_ns: u64) -> (f64, f64) {
+        match command {
+            Some(c) if c.enabled != 0 && c.valid_until_ns >= now_ns => {
+                (f64::from(c.left_v), f64::from(c.right_v))
+            }
+            _ => (0.0, 0.0),
+        }
     }
 }
 

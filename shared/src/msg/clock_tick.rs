@@ -1,5 +1,6 @@
 //! The simulated clock, published by whoever owns simulated time.
-use super::{Header, sample};
+use super::header::Header;
+use super::sample::sample;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 

@@ -1,5 +1,6 @@
 //! Where the vehicle should go.
-use super::{Header, sample};
+use super::header::Header;
+use super::sample::sample;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 

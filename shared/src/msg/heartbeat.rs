@@ -1,5 +1,6 @@
 //! Liveness of a service, for the launcher and `agv status`.
-use super::{Header, sample, wire_enum};
+use super::header::Header;
+use super::sample::{sample, wire_enum};
 use crate::serde_array::fixed_str;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};

@@ -1,7 +1,8 @@
 //! What the launcher supervises: every service's pid, phase and restarts,
 //! for `agv status` (the heartbeats say who is alive; only the launcher
 //! knows who should be and how often it came back).
-use super::{Header, sample, wire_enum};
+use super::header::Header;
+use super::sample::{sample, wire_enum};
 use crate::serde_array::{self, fixed_str};
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};

@@ -1,5 +1,6 @@
 //! Voltages from the wheel loop to the motor driver (the plant in sim).
-use super::{Header, sample};
+use super::header::Header;
+use super::sample::sample;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 

@@ -1,5 +1,6 @@
 //! Wheel speeds from the motor driver's encoders (the plant in sim).
-use super::{Header, sample};
+use super::header::Header;
+use super::sample::sample;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 

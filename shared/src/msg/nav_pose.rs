@@ -1,5 +1,6 @@
 //! A NAV-200 position fix.
-use super::{Header, sample, wire_enum};
+use super::header::Header;
+use super::sample::{sample, wire_enum};
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 

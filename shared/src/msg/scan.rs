@@ -1,5 +1,5 @@
 //! One laser scan (LMS-151: 270 deg at 0.25 deg = 1081 beams at most).
-use super::{sample, wire_enum};
+use super::sample::{sample, wire_enum};
 use crate::serde_array;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
@@ -65,7 +65,7 @@ pub struct ScanFrame {
     #[serde(with = "serde_array")]
     pub beam_status: [u8; SCAN_CAPACITY],
 }
-use super::Header;
+use super::header::Header;
 sample!(ScanFrame, "agv::ScanFrame.v1", size = 7632, align = 8);
 
 impl Default for ScanFrame {

@@ -2,7 +2,8 @@
 //! emergency stop (`agv stop`, `agv release`) and the launcher's shutdown.
 //! It travels on its own topic, not on `drive/command`, so that it always
 //! has a publisher slot free and no drive command can overwrite it.
-use super::{Header, sample, wire_enum};
+use super::header::Header;
+use super::sample::{sample, wire_enum};
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 

@@ -1,5 +1,6 @@
 //! Tracked obstacles, from the tracker.
-use super::{Header, sample, wire_enum};
+use super::header::Header;
+use super::sample::{sample, wire_enum};
 use crate::serde_array;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};

@@ -1,5 +1,6 @@
 //! What the wheel loop reports about itself, at 100 Hz.
-use super::{Header, sample, wire_enum};
+use super::header::Header;
+use super::sample::{sample, wire_enum};
 use crate::serde_array;
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
@@ -115,7 +116,7 @@ sample!(WheelState, "agv::WheelState.v1", size = 192, align = 8);
 
 impl WheelState {
     /// The stop reason; an unknown byte is reported as such by the caller.
-    pub fn stop_reason(&self) -> Result<StopReason, super::InvalidEnum> {
+    pub fn stop_reason(&self) -> Result<StopReason, super::sample::InvalidEnum> {
         StopReason::try_from(self.stop_reason)
     }
 }

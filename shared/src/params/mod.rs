@@ -3,6 +3,9 @@
 //! strictly (unknown keys are errors, so a misspelt key is never silently
 //! ignored), then [`Params::validate`] checks each value, so every error names
 //! the file, the key and the reason.
+mod services;
+
+pub use services::{Lms151Params, PlannerParams, TrackerParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -139,6 +142,12 @@ pub struct Params {
     pub vehicle: VehicleParams,
     /// Motor and gear.
     pub motor: MotorParams,
+    /// The LMS-151 scanner.
+    pub lms151: Lms151Params,
+    /// The tracker.
+    pub tracker: TrackerParams,
+    /// The planner.
+    pub planner: PlannerParams,
 }
 
 impl Params {
@@ -212,6 +221,18 @@ impl Params {
             if !value.is_finite() || value <= 0.0 {
                 return Err(fail(key, format!("must be a positive number, got {value}")));
             }
+        }
+        for (key, value, low, high) in services::ranges(&self.lms151, &self.tracker, &self.planner)
+        {
+            if !(low..=high).contains(&value) {
+                return Err(fail(key, format!("must be in {low}..={high}, got {value}")));
+            }
+        }
+        if ![25, 50].contains(&self.lms151.frequency_hz) {
+            return Err(fail(
+                "lms151.frequency_hz",
+                format!("must be 25 or 50 (the device's), got {}", self.lms151.frequency_hz),
+            ));
         }
         if v.footprint_width_m < 2.0 * v.half_track_m - 1e-9 {
             return Err(fail(
@@ -341,6 +362,20 @@ mod tests {
         );
         let e = parse("[vehicel]\n").expect_err("typo in table");
         assert_eq!(e.key, "vehicel");
+    }
+
+    #[test]
+    fn service_sections_are_checked_by_key() {
+        let p = parse("[planner]\ncruise_mps = 0.3\n[lms151]\nmount_x_m = 0.5\n").expect("valid");
+        assert_eq!((p.planner.cruise_mps, p.lms151.mount_x_m), (0.3, 0.5));
+        let e = parse("[planner]\ncommand_valid_s = 1e300\n").expect_err("too long");
+        assert_eq!(e.key, "planner.command_valid_s");
+        let e = parse("[tracker]\ngate = nan\n").expect_err("nan");
+        assert_eq!(e.key, "tracker.gate");
+        let e = parse("[lms151]\nfrequency_hz = 30\n").expect_err("not the device's");
+        assert_eq!(e.key, "lms151.frequency_hz");
+        let e = parse("[tracker]\nconfirm_hits = 4\nconfirm_window = 3\n").expect_err("window");
+        assert_eq!(e.key, "tracker.confirm_window");
     }
 
     #[test]

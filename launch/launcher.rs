@@ -97,7 +97,10 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         nav_link: Some(domain.run_dir().join("nav200").display().to_string()),
         params: Some(domain.run_dir().join("params.toml").display().to_string()),
     };
-    let (params, _) = crate::params::for_scenario(args.params.as_deref(), scenario_path.as_deref().map(Path::new))?;
+    let (params, _) = crate::params::for_scenario(
+        args.params.as_deref(),
+        scenario_path.as_deref().map(Path::new),
+    )?;
     let mut spec = loaded
         .expand(&args.file, &placeholders)
         .map_err(exit::config)?;

@@ -24,7 +24,10 @@ pub fn for_scenario(
     match scenario {
         Some(path) => {
             let scenario = Scenario::load(path).map_err(exit::config)?;
-            Ok((agv_sim::tuning::params_for(&scenario, &params), Some(scenario)))
+            Ok((
+                agv_sim::tuning::params_for(&scenario, &params),
+                Some(scenario),
+            ))
         }
         None => Ok((params, None)),
     }

@@ -135,7 +135,7 @@ pub fn compare(
     // The tracker node, list by list: each recorded list names its scan and
     // pose; its lists feed the planner below, so a tracker change reaches
     // the drive commands.
-    let tracker_args = crate::cli::TrackerArgs {
+    let tracker_args = crate::args::TrackerArgs {
         params: args.params.clone(),
         pose_tolerance_ms: None,
     };
@@ -156,7 +156,13 @@ pub fn compare(
             Ok(list) => Box::new(*list),
             Err(why) => {
                 out.track_lists_differing += 1;
-                note(&mut out, format!("tracks at {:.3} s: recorded, none now ({why:?})", stamp as f64 * 1e-9));
+                note(
+                    &mut out,
+                    format!(
+                        "tracks at {:.3} s: recorded, none now ({why:?})",
+                        stamp as f64 * 1e-9
+                    ),
+                );
                 continue;
             }
         };
@@ -191,16 +197,34 @@ pub fn compare(
                 now as f64 * 1e-9
             ))
         };
-        if let Some(goal) = recorded_input(wanted(inputs::GOAL), &goals, recorded.goal_stamp_ns, || missing("goal"))? {
+        if let Some(goal) =
+            recorded_input(wanted(inputs::GOAL), &goals, recorded.goal_stamp_ns, || {
+                missing("goal")
+            })?
+        {
             planner.on_goal(goal);
         }
-        if let Some(scan) = recorded_input(wanted(inputs::SCAN), &scans, recorded.source_stamp_ns, || missing("scan"))? {
+        if let Some(scan) = recorded_input(
+            wanted(inputs::SCAN),
+            &scans,
+            recorded.source_stamp_ns,
+            || missing("scan"),
+        )? {
             planner.on_scan(scan);
         }
-        if let Some(pose) = recorded_input(wanted(inputs::POSE), &poses, recorded.pose_stamp_ns, || missing("pose"))? {
+        if let Some(pose) =
+            recorded_input(wanted(inputs::POSE), &poses, recorded.pose_stamp_ns, || {
+                missing("pose")
+            })?
+        {
             planner.on_pose(pose);
         }
-        if let Some(list) = recorded_input(wanted(inputs::TRACKS), &replayed_lists, recorded.tracks_stamp_ns, || missing("track list"))? {
+        if let Some(list) = recorded_input(
+            wanted(inputs::TRACKS),
+            &replayed_lists,
+            recorded.tracks_stamp_ns,
+            || missing("track list"),
+        )? {
             planner.on_tracks(list);
         }
         let replayed = planner.tick(now).command;

@@ -441,12 +441,12 @@ fn a_critical_service_killed_past_its_limit_stops_the_system() {
     // The planner critical with two restarts allowed in a minute.
     let mut m = Mission::start("faults-limit", "launch-short", |t| {
         assert!(
-            t.contains("restart = \"always\"\n"),
+            t.contains("after = [\"tracker\"]\nrestart = \"always\""),
             "sim.toml changed: adapt the edit"
         );
         t.replace(
-            "run = [\"planner\", \"--scenario\", \"{scenario}\"]\nafter = [\"tracker\"]\nrestart = \"always\"",
-            "run = [\"planner\", \"--scenario\", \"{scenario}\"]\nafter = [\"tracker\"]\nrestart = \"always\"\ncritical = true\nmax_restarts = 2\nrestart_window_s = 60",
+            "after = [\"tracker\"]\nrestart = \"always\"",
+            "after = [\"tracker\"]\nrestart = \"always\"\ncritical = true\nmax_restarts = 2\nrestart_window_s = 60",
         )
     });
     m.wait_for_sim_time(15.0);

@@ -18,10 +18,10 @@ mod faults;
 mod mission;
 /// A recording of a launched mission, read back and replayed.
 mod recording;
-/// The launched system's sample streams against the reference simulation's.
-mod streams;
 /// The world and the plant restarted mid-run: verdict and state survive.
 mod restarts;
 /// Stops that must hold during a mission: SIGINT to the launcher, the
 /// operator's latched emergency stop.
 mod stops;
+/// The launched system's sample streams against the reference simulation's.
+mod streams;

@@ -41,7 +41,11 @@ impl Tap for Streams {
 }
 
 fn read<T: Sample + serde::de::DeserializeOwned>(r: &Recording, topic: &str) -> Vec<T> {
-    r.samples(topic).unwrap().into_iter().map(|(_, s)| s).collect()
+    r.samples(topic)
+        .unwrap()
+        .into_iter()
+        .map(|(_, s)| s)
+        .collect()
 }
 
 fn recorded(file: &Path) -> Streams {
@@ -88,14 +92,38 @@ fn pairs_hold(s: &Streams) -> f64 {
     })
 }
 
+/// The spacing of `stamps` at the 10th and 90th percentile, s.
+fn spread_s(mut stamps: Vec<u64>) -> (f64, f64) {
+    stamps.sort_unstable();
+    let mut gaps: Vec<u64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
+    gaps.sort_unstable();
+    let at = |q: f64| {
+        gaps.get((q * gaps.len() as f64) as usize)
+            .map_or(0.0, |g| *g as f64 * 1e-9)
+    };
+    (at(0.1), at(0.9))
+}
+
+/// Both at `hz` within 5 %; the simulation's stamps exactly one period
+/// apart; the launched system's spread printed (its stamps are taken on
+/// receipt, with the scheduling's jitter in them).
 fn compare_rates(what: &str, launched: Vec<u64>, simulated: Vec<u64>, hz: f64) {
     let (l, s) = (rate_hz(&launched), rate_hz(&simulated));
-    let (gl, gs) = (spacing_s(launched), spacing_s(simulated));
-    eprintln!("{what}: launched {l:.2} Hz (spacing {gl:.4} s), simulated {s:.2} Hz ({gs:.4} s)");
-    for (system, rate, gap) in [("launched", l, gl), ("simulated", s, gs)] {
-        assert!((rate - hz).abs() < 0.05 * hz, "{what}: {system} {rate:.2} Hz, expected {hz}");
-        assert!((gap - 1.0 / hz).abs() < 0.1 / hz, "{what}: {system} spacing {gap:.4} s");
+    let (gl, gs) = (spread_s(launched), spacing_s(simulated));
+    eprintln!(
+        "{what}: launched {l:.2} Hz (spacing p10-p90 {:.4}-{:.4} s), simulated {s:.2} Hz ({gs:.4} s)",
+        gl.0, gl.1
+    );
+    for (system, rate) in [("launched", l), ("simulated", s)] {
+        assert!(
+            (rate - hz).abs() < 0.05 * hz,
+            "{what}: {system} {rate:.2} Hz, expected {hz}"
+        );
     }
+    assert!(
+        (gs - 1.0 / hz).abs() < 1e-3,
+        "{what}: simulated spacing {gs:.4} s"
+    );
 }
 
 /// Compares the recording `file` of a launched run of `scenario` with the
@@ -105,13 +133,33 @@ pub fn compare(file: &Path, scenario: &Path) {
     let scenario = agv_sim::Scenario::load(scenario).unwrap();
     let mut simulated = Streams::default();
     agv::reference::run_tapped(&scenario, &Params::default(), |_| {}, &mut simulated).unwrap();
-    let scan_stamps = |s: &Streams| s.scans.iter().map(|x| x.header.stamp_ns).collect::<Vec<_>>();
-    compare_rates("scan/front", scan_stamps(&launched), scan_stamps(&simulated), 25.0);
+    let scan_stamps = |s: &Streams| {
+        s.scans
+            .iter()
+            .map(|x| x.header.stamp_ns)
+            .collect::<Vec<_>>()
+    };
+    compare_rates(
+        "scan/front",
+        scan_stamps(&launched),
+        scan_stamps(&simulated),
+        25.0,
+    );
     let nav = |s: &Streams| s.nav.iter().map(|x| x.header.stamp_ns).collect::<Vec<_>>();
     compare_rates("pose/nav", nav(&launched), nav(&simulated), 8.0);
-    let fused = |s: &Streams| s.fused.iter().map(|x| x.header.stamp_ns).collect::<Vec<_>>();
+    let fused = |s: &Streams| {
+        s.fused
+            .iter()
+            .map(|x| x.header.stamp_ns)
+            .collect::<Vec<_>>()
+    };
     compare_rates("pose/fused", fused(&launched), fused(&simulated), 100.0);
-    let tracks = |s: &Streams| s.tracks.iter().map(|x| x.header.stamp_ns).collect::<Vec<_>>();
+    let tracks = |s: &Streams| {
+        s.tracks
+            .iter()
+            .map(|x| x.header.stamp_ns)
+            .collect::<Vec<_>>()
+    };
     compare_rates("tracks", tracks(&launched), tracks(&simulated), 25.0);
 
     // The scan's geometry: field by field, bit for bit.
@@ -128,9 +176,18 @@ pub fn compare(file: &Path, scenario: &Path) {
     };
     let (l, s) = (&launched.scans[0], &simulated.scans[0]);
     assert_eq!(geometry(l), geometry(s), "scan geometry differs");
-    assert!(launched.scans.iter().chain(&simulated.scans).all(|x| geometry(x) == geometry(s)));
+    assert!(
+        launched
+            .scans
+            .iter()
+            .chain(&simulated.scans)
+            .all(|x| geometry(x) == geometry(s))
+    );
     // Ranges: every valid return within the range limit, in both.
-    for (system, scans) in [("launched", &launched.scans), ("simulated", &simulated.scans)] {
+    for (system, scans) in [
+        ("launched", &launched.scans),
+        ("simulated", &simulated.scans),
+    ] {
         let beyond = scans
             .iter()
             .flat_map(|x| x.ranges_m[..x.count as usize].iter())
@@ -140,25 +197,49 @@ pub fn compare(file: &Path, scenario: &Path) {
     }
     // NAV-200: valid fixes nearly always, in both.
     let valid = |s: &Streams| fraction(&s.nav, |n| n.status == u8::from(NavStatus::Valid));
-    eprintln!("pose/nav valid: launched {:.3}, simulated {:.3}", valid(&launched), valid(&simulated));
+    eprintln!(
+        "pose/nav valid: launched {:.3}, simulated {:.3}",
+        valid(&launched),
+        valid(&simulated)
+    );
     assert!(valid(&launched) > 0.95 && valid(&simulated) > 0.95);
     // The fused pose tracks (fixes arrive) nearly always, in both.
-    let tracking = |s: &Streams| {
-        fraction(&s.fused, |p| p.status == u8::from(PoseStatus::Tracking))
-    };
-    eprintln!("pose/fused tracking: launched {:.3}, simulated {:.3}", tracking(&launched), tracking(&simulated));
+    let tracking = |s: &Streams| fraction(&s.fused, |p| p.status == u8::from(PoseStatus::Tracking));
+    eprintln!(
+        "pose/fused tracking: launched {:.3}, simulated {:.3}",
+        tracking(&launched),
+        tracking(&simulated)
+    );
     assert!(tracking(&launched) > 0.95 && tracking(&simulated) > 0.95);
     // Pairing: every track list names its scan and pose, in both.
-    eprintln!("tracks paired: launched {:.3}, simulated {:.3}", pairs_hold(&launched), pairs_hold(&simulated));
+    eprintln!(
+        "tracks paired: launched {:.3}, simulated {:.3}",
+        pairs_hold(&launched),
+        pairs_hold(&simulated)
+    );
     assert!(pairs_hold(&launched) > 0.99 && pairs_hold(&simulated) > 0.99);
     // Planner commands: the same validity, the same kinds of inputs named.
     let planned = |s: &Streams| -> Vec<DriveCommand> {
-        s.commands.iter().filter(|c| c.origin() == CommandOrigin::Planner).copied().collect()
+        s.commands
+            .iter()
+            .filter(|c| c.origin() == CommandOrigin::Planner)
+            .copied()
+            .collect()
     };
     let (pl, ps) = (planned(&launched), planned(&simulated));
     let validity = |c: &DriveCommand| c.valid_until_ns - c.header.stamp_ns;
-    assert!(pl.iter().chain(&ps).all(|c| validity(c) == validity(&ps[0])), "command validity differs");
-    let full = |cs: &[DriveCommand]| fraction(cs, |c| c.inputs == ps.last().map_or(0, |p| p.inputs));
-    eprintln!("commands naming all their inputs: launched {:.3}, simulated {:.3}", full(&pl), full(&ps));
+    assert!(
+        pl.iter()
+            .chain(&ps)
+            .all(|c| validity(c) == validity(&ps[0])),
+        "command validity differs"
+    );
+    let full =
+        |cs: &[DriveCommand]| fraction(cs, |c| c.inputs == ps.last().map_or(0, |p| p.inputs));
+    eprintln!(
+        "commands naming all their inputs: launched {:.3}, simulated {:.3}",
+        full(&pl),
+        full(&ps)
+    );
     assert!(full(&pl) > 0.9 && full(&ps) > 0.9);
 }

@@ -63,7 +63,11 @@ impl Lms {
     pub fn new(scenario: &Scenario, params: &Params) -> Self {
         let mut device = LmsDevice::default();
         device.frequency = params.lms151.frequency_hz * 100;
-        device.resolution = if params.lms151.frequency_hz == 50 { 5000 } else { 2500 };
+        device.resolution = if params.lms151.frequency_hz == 50 {
+            5000
+        } else {
+            2500
+        };
         let period_ns = device.period().as_nanos() as u64;
         Self {
             device,
@@ -110,13 +114,18 @@ impl Nav {
     /// As `agv run world` serves it (noise from the scenario's seed + 1),
     /// put into positioning mode as `agv run nav200` does.
     pub fn new(scenario: &Scenario) -> Self {
-        let reflectors: Vec<(f64, f64)> = scenario.reflectors.iter().map(|r| (r[0], r[1])).collect();
+        let reflectors: Vec<(f64, f64)> =
+            scenario.reflectors.iter().map(|r| (r[0], r[1])).collect();
         let mut device = NavDevice::new(
             &reflectors,
             nav_bearing_sigma(scenario),
             scenario.seed.wrapping_add(1),
         );
-        let start = (scenario.start[0], scenario.start[1], scenario.start_heading_rad);
+        let start = (
+            scenario.start[0],
+            scenario.start[1],
+            scenario.start_heading_rad,
+        );
         let mean = agv_nav200::driver::DriverConfig::new(Default::default()).sliding_mean;
         for request in [Request::Standby, Request::PositioningMean(mean)] {
             let _ = device.respond(&request.frame(), start);

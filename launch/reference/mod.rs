@@ -202,7 +202,14 @@ pub fn run_tapped(
         let (speed, _) = v.plant.twist();
         if k.is_multiple_of(JUDGE_EVERY) {
             let truth = wires.truth.carry(v.plant.truth(now), tap);
-            judge.observe(t_s, truth.x_m, truth.y_m, truth.heading_rad, truth.v_mps, truth.omega_radps);
+            judge.observe(
+                t_s,
+                truth.x_m,
+                truth.y_m,
+                truth.heading_rad,
+                truth.v_mps,
+                truth.omega_radps,
+            );
             // Over at the goal, at the time limit, or once the planner has
             // given up and the vehicle stands.
             let given_up = mission == MissionState::Unreachable && speed.abs() < 0.01;

@@ -22,7 +22,7 @@ pub fn run(common: &Common, args: &DriveArgs) -> Outcome {
         // operator's latched stop, not one more drive command.
         return crate::tools::stop::stop(
             common,
-            &crate::cli::StopArgs {
+            &crate::args::StopArgs {
                 wait: Duration::from_secs(2),
             },
         );

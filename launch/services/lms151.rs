@@ -35,8 +35,8 @@ impl Events for Publish<'_> {
         }
         // Stamped at the first beam: on the run's clock, the receipt is
         // now minus what passed since.
-        let received_ns = (self.ctx.clock.now().ns())
-            .saturating_sub(received.elapsed().as_nanos() as u64);
+        let received_ns =
+            (self.ctx.clock.now().ns()).saturating_sub(received.elapsed().as_nanos() as u64);
         let stamp = agv_shared::clock::Stamp(first_beam_ns(scan, received_ns));
         if self.scans.publish(*self.frame, stamp).is_err() {
             self.failures += 1;

@@ -25,7 +25,8 @@ const TICK: Duration = Duration::from_millis(20);
 /// The planner's configuration and the goal it falls back on, from its
 /// arguments (shared with `agv replay`, which must configure it the same).
 pub fn configure(args: &PlannerArgs) -> Result<(PlannerConfig, Option<Goal>), Failure> {
-    let (params, scenario) = crate::params::for_scenario(args.params.as_deref(), args.scenario.as_deref())?;
+    let (params, scenario) =
+        crate::params::for_scenario(args.params.as_deref(), args.scenario.as_deref())?;
     let config = PlannerConfig::from_params(&params);
     let fallback_goal = args
         .goal

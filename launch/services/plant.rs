@@ -22,9 +22,9 @@ use crate::rt::PeriodicTimer;
 use agv_shared::clock::{Clock, MonotonicClock, SimClockSource, Stamp};
 use agv_shared::heartbeat::HeartbeatSender;
 use agv_shared::msg::{MotorCommand, ServiceState};
-use agv_sim::sensors::Encoders;
 use agv_shared::topics;
 use agv_shared::transport::{Input, Publisher, Subscriber};
+use agv_sim::sensors::Encoders;
 use agv_wheels::kinematics::{DiffDrive, Pose2};
 use agv_wheels::model::MotorModel;
 use agv_wheels::plant::{Plant, PlantState};
@@ -115,7 +115,9 @@ pub fn run(common: &Common, args: &PlantArgs) -> Outcome {
         let command_seq = latest.map_or(0, |c| c.header.seq);
         let sample = encoders.feedback((wheels.left, wheels.right), command_seq, now.ns());
         feedback.publish(sample, now).map_err(exit::runtime)?;
-        truth.publish(plant.truth(now.ns()), now).map_err(exit::runtime)?;
+        truth
+            .publish(plant.truth(now.ns()), now)
+            .map_err(exit::runtime)?;
         if let Some(source) = &mut sim {
             source.publish().map_err(exit::runtime)?;
         }

@@ -68,7 +68,12 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     match (fresh_fix, args.start) {
         (Some(fix), _) => {
             tracing::info!(x = fix.x_m, y = fix.y_m, "starting from the newest NAV fix");
-            (node.controller_mut()).set_pose(fix.header.stamp_ns, fix.x_m, fix.y_m, fix.heading_rad);
+            (node.controller_mut()).set_pose(
+                fix.header.stamp_ns,
+                fix.x_m,
+                fix.y_m,
+                fix.heading_rad,
+            );
         }
         (None, Some((x, y, heading_deg))) => {
             (node.controller_mut()).set_pose(now.ns(), x, y, heading_deg.to_radians());
@@ -162,12 +167,17 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
             } else {
                 ServiceState::Running
             };
-            if ports.heartbeat.beat(now, state, timing.cycles, errors).is_err() {
+            if ports
+                .heartbeat
+                .beat(now, state, timing.cycles, errors)
+                .is_err()
+            {
                 errors += 1;
             }
         }
         timing.cycle_allocations += allocations() - before;
-        timing.cycle_time_max_ns = (timing.cycle_time_max_ns).max(MonotonicClock::now_ns() - woke_ns);
+        timing.cycle_time_max_ns =
+            (timing.cycle_time_max_ns).max(MonotonicClock::now_ns() - woke_ns);
         // Termination requests are checked outside the timed part.
         if timing.cycles.is_multiple_of(100) && !ctx.keep_running(Duration::ZERO) {
             break;

@@ -73,8 +73,14 @@ mod tests {
             quality: 0xFF,
             reflectors: 1,
         });
-        assert_eq!(to_nav_pose(&none, 0, 0).status, u8::from(NavStatus::NoPosition));
-        assert_eq!(to_nav_pose(&Poll::Timeout, 0, 3).status, u8::from(NavStatus::Timeout));
+        assert_eq!(
+            to_nav_pose(&none, 0, 0).status,
+            u8::from(NavStatus::NoPosition)
+        );
+        assert_eq!(
+            to_nav_pose(&Poll::Timeout, 0, 3).status,
+            u8::from(NavStatus::Timeout)
+        );
         assert_eq!(measured_at_ns(300), 300);
     }
 }

@@ -127,7 +127,6 @@ impl PlannerNode {
             ..DriveCommand::default()
         }
     }
-
 }
 
 impl Held {

@@ -59,7 +59,12 @@ impl Encoders {
 
     /// The `motor/feedback` sample at `now_ns` for true wheel speeds
     /// (left, right, rad/s), answering the motor command `command_seq`.
-    pub fn feedback(&mut self, wheels_radps: (f64, f64), command_seq: u64, now_ns: u64) -> MotorFeedback {
+    pub fn feedback(
+        &mut self,
+        wheels_radps: (f64, f64),
+        command_seq: u64,
+        now_ns: u64,
+    ) -> MotorFeedback {
         let (mut left, mut right) = wheels_radps;
         if self.relative != 0.0 {
             left *= 1.0 + self.noise.gaussian(self.relative);

@@ -14,6 +14,6 @@
 
 pub mod assign;
 pub mod kalman;
-pub mod segment;
 pub mod node;
+pub mod segment;
 pub mod tracker;

@@ -131,7 +131,9 @@ mod tests {
         for ms in [900, 990, 1_010, 1_100] {
             node.on_pose(&pose_at(ms * 1_000_000));
         }
-        let list = node.on_scan(&scan_at(7, 1_004_000_000)).expect("a pose is near");
+        let list = node
+            .on_scan(&scan_at(7, 1_004_000_000))
+            .expect("a pose is near");
         assert_eq!(list.header.stamp_ns, 1_004_000_000);
         assert_eq!(list.scan_seq, 7);
         assert_eq!(list.pose_stamp_ns, 1_010_000_000);

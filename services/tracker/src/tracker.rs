@@ -355,7 +355,10 @@ mod tests {
     #[test]
     fn the_default_parameter_file_gives_the_default_configuration() {
         let params = agv_shared::params::TrackerParams::default();
-        assert_eq!(TrackerConfig::from_params(&params), TrackerConfig::default());
+        assert_eq!(
+            TrackerConfig::from_params(&params),
+            TrackerConfig::default()
+        );
     }
 
     /// A 1081-beam scan ray-cast from a vehicle at the origin facing +x.

@@ -119,7 +119,10 @@ impl WheelsNode {
             },
         );
         MotorCommand {
-            header: Header { seq: 0, stamp_ns: now_ns },
+            header: Header {
+                seq: 0,
+                stamp_ns: now_ns,
+            },
             valid_until_ns: now_ns + MOTOR_COMMAND_VALIDITY_NS,
             command_stamp_ns: self.command.as_ref().map_or(0, |c| c.header.stamp_ns),
             left_v: self.out.voltages.left as f32,
@@ -147,7 +150,10 @@ impl WheelsNode {
     pub fn state(&self, now_ns: u64, timing: &LoopTiming) -> WheelState {
         let out = &self.out;
         WheelState {
-            header: Header { seq: 0, stamp_ns: now_ns },
+            header: Header {
+                seq: 0,
+                stamp_ns: now_ns,
+            },
             cycles: timing.cycles,
             overruns: timing.overruns,
             jitter_histogram: timing.jitter_histogram,
@@ -181,7 +187,10 @@ impl WheelsNode {
             PoseStatus::DeadReckoning
         };
         FusedPose {
-            header: Header { seq: 0, stamp_ns: now_ns },
+            header: Header {
+                seq: 0,
+                stamp_ns: now_ns,
+            },
             x_m: state[0],
             y_m: state[1],
             heading_rad: wrap_angle(state[2]),
@@ -198,7 +207,10 @@ impl WheelsNode {
     /// What an ending (or a starting) loop leaves: 0 V, and a state saying
     /// why, with the latches.
     pub fn halt(&self, now_ns: u64) -> (MotorCommand, WheelState) {
-        let header = Header { seq: 0, stamp_ns: now_ns };
+        let header = Header {
+            seq: 0,
+            stamp_ns: now_ns,
+        };
         let motor = MotorCommand {
             header,
             valid_until_ns: now_ns + MOTOR_COMMAND_VALIDITY_NS,

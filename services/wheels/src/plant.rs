@@ -2,8 +2,8 @@
 //! period (RK4), and the differential drive on top. Used by `agv run plant`
 //! and by the in-process profile and simulation.
 use crate::kinematics::{DiffDrive, Pose2, WheelSpeeds, wrap_angle};
-use agv_shared::msg::{FusedPose, Header, MotorCommand, PoseStatus};
 use crate::model::MotorModel;
+use agv_shared::msg::{FusedPose, Header, MotorCommand, PoseStatus};
 use nalgebra::Vector2;
 
 /// Integration sub-steps per control period: the motor's electrical pole

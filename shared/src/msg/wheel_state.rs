@@ -84,7 +84,7 @@ pub struct WheelState {
     /// long one means the cycle blocked, not that the wake-up was late).
     pub cycle_time_max_ns: u64,
     /// Heap allocations made inside control cycles since start (the loop's
-    /// own code makes none; what remains is iceoryx2's, see the README).
+    /// own code makes none; what remains is iceoryx2's, see docs/wheel-loop.md).
     pub cycle_allocations: u64,
     /// Measured wheel speeds (left, right), rad/s.
     #[serde(with = "serde_array")]

@@ -5,8 +5,8 @@
 //! the file, the key and the reason.
 mod services;
 
-pub use services::{Lms151Params, PlannerParams, TrackerParams};
 use serde::{Deserialize, Serialize};
+pub use services::{Lms151Params, PlannerParams, TrackerParams};
 use std::path::{Path, PathBuf};
 
 /// A parameter file that cannot be used.
@@ -231,7 +231,10 @@ impl Params {
         if ![25, 50].contains(&self.lms151.frequency_hz) {
             return Err(fail(
                 "lms151.frequency_hz",
-                format!("must be 25 or 50 (the device's), got {}", self.lms151.frequency_hz),
+                format!(
+                    "must be 25 or 50 (the device's), got {}",
+                    self.lms151.frequency_hz
+                ),
             ));
         }
         if v.footprint_width_m < 2.0 * v.half_track_m - 1e-9 {

@@ -8,7 +8,7 @@ pub use crate::args::{
     TOPICS_HELP, TopicsArgs, TrackerArgs, WheelsArgs, WorldArgs, bounded_duration, duration_in,
     number_in, parse_duration,
 };
-pub use crate::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
+pub use crate::supervisor::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
 use clap::{Parser, Subcommand};
 
 const EXAMPLES: &str = "\

@@ -1,10 +1,8 @@
 //! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
-use agv::services::{
-    drive, lms151, lms151_emulator, nav200, nav200_emulator, planner, plant, scan_pattern,
-    sim_clock, tracker, wheels, world,
-};
+use agv::services::{drive, lms151, nav200, planner, tracker, wheels};
+use agv::sim::{lms151_emulator, nav200_emulator, plant, scan_pattern, sim_clock, world};
 use agv::{profile, tools};
 use clap::Parser;
 use std::process::ExitCode;
@@ -53,7 +51,7 @@ fn main() -> ExitCode {
         Command::Goal(args) => tools::goal::run(&cli.common, &args),
         Command::Stop(args) => tools::stop::stop(&cli.common, &args),
         Command::Release(args) => tools::stop::release(&cli.common, &args),
-        Command::Launch(args) => agv::launcher::run(&cli.common, &args),
+        Command::Launch(args) => agv::supervisor::run(&cli.common, &args),
         Command::Status(args) => tools::status::run(&cli.common, &args),
         Command::Scenario { file } => tools::scenario::run(&file),
         Command::Sim(args) => tools::sim::run(&args),

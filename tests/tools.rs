@@ -1,5 +1,5 @@
 use crate::util::*;
-use agv::services::scan_pattern::pattern;
+use agv::sim::scan_pattern::pattern;
 use agv_shared::msg::ScanFrame;
 use std::os::unix::fs::PermissionsExt;
 

@@ -1,6 +1,6 @@
 //! The arguments of the other commands (tools, launch, sim, profile).
 use super::parse::{bounded_duration, duration_in, finite, number_in, parse_duration};
-use crate::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
+use crate::supervisor::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
 use clap::{Args, ValueEnum};
 use std::time::Duration;
 

@@ -3,7 +3,7 @@ use super::parse::{
     command_validity_cap, duration_in, number_in, online_cpu, parse_pose, parse_reflectors,
     parse_xy, scan_frequency,
 };
-use crate::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
+use crate::supervisor::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
 use clap::Args;
 use std::time::Duration;
 

@@ -296,7 +296,7 @@ pub(super) fn escape_domain() -> String {
 fn the_adversarial_launch_base_is_valid() {
     let path = Path::new("base.toml");
     let spec = LaunchSpec::from_toml(LAUNCH, path).unwrap_or_else(|e| panic!("{e}"));
-    agv::launchcheck::check(&spec, path, "adv").unwrap_or_else(|e| panic!("{e}"));
+    agv::supervisor::launchcheck::check(&spec, path, "adv").unwrap_or_else(|e| panic!("{e}"));
     for c in launch_cases() {
         assert_ne!(edit(LAUNCH, &c.edit), LAUNCH, "{:?}", c.names);
     }

@@ -11,7 +11,7 @@
 //! service that runs until stopped (the harness' watchdog bounds a mistake).
 use crate::util::*;
 use agv::cli::Cli;
-use agv::launchfile::LaunchSpec;
+use agv::supervisor::launchfile::LaunchSpec;
 use agv_sim::{Motion, Scenario, Shape};
 use clap::{CommandFactory, Parser};
 use std::any::TypeId;

@@ -531,7 +531,7 @@ heartbeat_timeout_ms = 1000
         };
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             LaunchSpec::from_toml(&text, file).map(|spec| {
-                let check = agv::launchcheck::check(&spec, file, "fuzz");
+                let check = agv::supervisor::launchcheck::check(&spec, file, "fuzz");
                 (spec, check)
             })
         }));

@@ -11,7 +11,7 @@ pub const CLIENT_PASSWORD: &str = "F4724744";
 /// Login password hash of user level 4 ("service").
 pub const SERVICE_PASSWORD: &str = "81BE23AA";
 
-/// SOPAS error codes used here (sick-protocols.md §A7).
+/// SOPAS error codes used here (docs/protocols.md#sopas-error-codes).
 pub mod sopas_error {
     /// A method called without the needed login.
     pub const METHOD_ACCESS_DENIED: u16 = 0x01;

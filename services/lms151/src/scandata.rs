@@ -1,5 +1,5 @@
 //! The LMDscandata telegram (a poll's `sRA` or a stream's `sSN`), every
-//! field, in CoLa-A. Token layout (sick-protocols.md §A5, LMS1xx):
+//! field, in CoLa-A. Token layout (docs/protocols.md#lmdscandata-token-layout, LMS1xx):
 //!
 //! | token | field |
 //! |---|---|
@@ -378,7 +378,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// A real LMS1xx telegram (sick-protocols.md §A5): 50 Hz, 0.5 deg,
+    /// A real LMS1xx telegram (docs/protocols.md#lmdscandata-token-layout): 50 Hz, 0.5 deg,
     /// output window 10-20 deg, 21 points, trailing blocks off.
     const MINIMAL: &str = "sRA LMDscandata 1 1 89A27F 0 0 343 347 27477BA9 2747813B 0 0 7 0 0 1388 168 0 1 DIST1 3F800000 00000000 186A0 1388 15 8A1 8A5 8AB 8AC 8A6 8AC 8B6 8C8 8C2 8C9 8CB 8C4 8E4 8E1 8EB 8E0 8F5 908 8FC 907 906 0 0 0 0 0 0";
 

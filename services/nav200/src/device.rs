@@ -1,6 +1,6 @@
 //! The emulated NAV-200's behaviour: its modes, its reflector database and
 //! its answers, one request frame in, one reply frame out. Where the device
-//! is undocumented (sick-protocols.md §B9), it follows the reference
+//! is undocumented (docs/protocols.md#undocumented-behaviour), it follows the reference
 //! driver's expectations: `PN` is answered with `PA`, errors echo the
 //! request's mode with function `E`.
 use crate::frame::Frame;
@@ -8,7 +8,7 @@ use crate::locate::{measure, quality, solve};
 use crate::message::{Position, Reply, Request, rad_to_bdeg};
 use agv_shared::noise::Noise;
 
-/// Error classes, groups and specifications used (§B8).
+/// Error classes, groups and specifications used (docs/protocols.md#error-replies).
 mod error {
     pub const CLASS_USER: u8 = 1;
     pub const GROUP_IO: u8 = 1;

@@ -1,6 +1,6 @@
 //! Frames: `STX (0x02) | LEN | MODE | FUNCTION | DATA | BCC`. LEN counts the
 //! whole frame (data + 5); BCC is the XOR of every byte before it, so the
-//! XOR of a whole valid frame is 0 (sick-protocols.md §B2).
+//! XOR of a whole valid frame is 0 (docs/protocols.md#framing-and-checksum).
 
 /// Start of a frame.
 pub const STX: u8 = 0x02;

@@ -1,4 +1,4 @@
-//! Requests and replies (sick-protocols.md §B5-B8). Integers are
+//! Requests and replies (docs/protocols.md#requests-and-replies). Integers are
 //! little-endian; positions are int32 mm; the orientation is a 16-bit binary
 //! angle (65536 = 360 deg), read as signed: -32768..32767 = -180..180 deg.
 use crate::frame::Frame;

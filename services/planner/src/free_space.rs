@@ -1,6 +1,6 @@
 //! How far the vehicle, inflated to a disc, can drive straight in each of
 //! `bins` headings before it touches a static point: tangent bug's range
-//! function in configuration space (algorithms.md §1.6.3, §1.7). Working
+//! function in configuration space (docs/algorithms.md#range-function-in-c-space). Working
 //! in C-space makes the discontinuities of this function the tangent
 //! headings past an obstacle's edges, with the vehicle's width and the
 //! margin already in them, and rejects gaps narrower than the vehicle.

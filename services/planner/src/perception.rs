@@ -1,6 +1,6 @@
 //! What the planner sees: the tracks it treats as moving obstacles, and the
 //! scan as world points with those obstacles masked out, so that tangent
-//! bug only ever reasons about static geometry (algorithms.md §1.6.4: a
+//! bug only ever reasons about static geometry (docs/algorithms.md#masking-moving-obstacles: a
 //! walking person must not start boundary following "around a person").
 use agv_shared::geometry::{Pose, dist};
 use agv_shared::msg::{BeamStatus, ScanFrame, TrackClass, TrackList, TrackState};

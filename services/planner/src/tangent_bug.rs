@@ -1,4 +1,4 @@
-//! Tangent bug (Kamon, Rivlin, Rimon; algorithms.md §1) on static
+//! Tangent bug (Kamon, Rivlin, Rimon; docs/algorithms.md#tangent-bug) on static
 //! geometry, in C-space ([`FreeSpace`]).
 //!
 //! * Motion-to-goal: straight to the goal when the way is free within
@@ -17,7 +17,7 @@
 //! The hysteresis (h over several scans, d_reach against d_followed with a
 //! margin, keeping the side of the endpoint unless another is clearly
 //! better) is what keeps a noisy scan from toggling the behaviours
-//! (§1.6.1).
+//! (docs/algorithms.md#hysteresis-against-a-noisy-scan).
 use crate::free_space::{Endpoint, FreeSpace};
 use agv_shared::geometry::{dist, wrap_angle as wrap};
 

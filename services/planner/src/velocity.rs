@@ -2,7 +2,7 @@
 //! when it is safe, otherwise slow down or stop and wait; steer around an
 //! oncoming obstacle) made over a short horizon against every moving
 //! obstacle at once, with the acceleration limit in the prediction
-//! (algorithms.md §2.1, §6: a path-velocity decomposition by sampling).
+//! (docs/algorithms.md#velocity-policy: a path-velocity decomposition by sampling).
 //!
 //! Each candidate (heading, speed) is rolled out: the speed ramps at the
 //! acceleration or braking limit, the heading turns at the turn-rate limit,

@@ -3,7 +3,7 @@
 //! acceleration, per axis sigma_a^2 [[T^4/4, T^3/2], [T^3/2, T^2]]);
 //! position measurements through H = [1 0 0 0; 0 0 1 0] (the thesis'
 //! C = [0 1 0 0; 0 0 0 1] would read positions as velocities:
-//! algorithms.md §4.7).
+//! docs/algorithms.md#measurement-matrix).
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector2, Vector4};
 
 /// Filter settings.

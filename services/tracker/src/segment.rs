@@ -264,7 +264,7 @@ mod tests {
     fn breakpoints_grow_with_range_up_to_the_cap() {
         let c = SegmentConfig::default();
         let step = 0.25f64.to_radians();
-        // algorithms.md §3.1: 0.056 m at 1 m, 0.288 m at 10 m; capped at 0.4.
+        // docs/algorithms.md#breakpoint-distance: 0.056 m at 1 m, 0.288 m at 10 m; capped at 0.4.
         assert!((breakpoint(&c, 1.0, step) - 0.056).abs() < 0.002);
         assert!((breakpoint(&c, 10.0, step) - 0.288).abs() < 0.003);
         assert_eq!(breakpoint(&c, 20.0, step), 0.4);

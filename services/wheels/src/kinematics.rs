@@ -97,7 +97,7 @@ mod tests {
         let w = k.inverse(0.25, 0.3);
         let (v, omega) = k.forward(w);
         assert!((v - 0.25).abs() < 1e-12 && (omega - 0.3).abs() < 1e-12);
-        // 0.25 m/s straight is 3.333 rad/s on each wheel (algorithms.md §4.6).
+        // 0.25 m/s straight is 3.333 rad/s on each wheel (docs/algorithms.md#drive-train-numbers).
         let straight = k.inverse(0.25, 0.0);
         assert!((straight.left - 3.3333).abs() < 1e-3);
         assert_eq!(straight.left, straight.right);

@@ -103,7 +103,7 @@ mod tests {
 
     #[test]
     fn zoh_matches_the_independent_computation_at_1khz() {
-        // algorithms.md §4.5: phi = [[0.965924, 6.470725e-4], [-58.82472,
+        // docs/algorithms.md#motor-model-and-discretisation: phi = [[0.965924, 6.470725e-4], [-58.82472,
         // 0.377735]], gamma = [0.0959351, 165.6098].
         let d = thesis().zoh(1e-3);
         let close = |a: f64, b: f64| ((a - b) / b).abs() < 2e-4;

@@ -28,7 +28,7 @@ pub struct ServoWeights {
 }
 
 impl Default for ServoWeights {
-    /// q/r = 100: 80 ms rise, no overshoot (algorithms.md §4.5); plenty for
+    /// q/r = 100: 80 ms rise, no overshoot (docs/algorithms.md#discrete-lqi); plenty for
     /// a 2 s acceleration ramp with the feedforward doing most of the work.
     fn default() -> Self {
         Self {
@@ -243,7 +243,7 @@ mod tests {
 
     #[test]
     fn discrete_gains_match_the_independent_design() {
-        // algorithms.md §4.5, q/r = 1e2: Kd = [0.0953265, 9.7332e-5 | -9.87439],
+        // docs/algorithms.md#discrete-lqi, q/r = 1e2: Kd = [0.0953265, 9.7332e-5 | -9.87439],
         // and q/r = 1e3: Kd = [0.261172, 2.58801e-4 | -30.565].
         for (q, expected) in [
             (1e2, [0.0953265, 9.7332e-5, -9.87439]),
@@ -269,7 +269,7 @@ mod tests {
 
     #[test]
     fn continuous_gains_match_the_thesis_weights() {
-        // algorithms.md §4.2: Q = diag(2, 0, 0), R = 1000 gives
+        // docs/algorithms.md#the-thesis-continuous-design: Q = diag(2, 0, 0), R = 1000 gives
         // K1 = [4.469500e-4, 4.916602e-7], K2 = 4.472136e-2.
         let k = continuous_gains(&thesis(), 2.0, 1000.0).expect("care");
         assert!(rel(k[0], 4.469500e-4) < 1e-4, "{k}");

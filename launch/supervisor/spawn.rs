@@ -4,7 +4,7 @@
 //! and clock of the system, on the CPU its launch file gives it (any
 //! service: where the pipeline's processes sit decides what a wake-up
 //! costs, BENCHMARKS.md "CPU placement").
-use crate::launchfile::ServiceSpec;
+use crate::supervisor::launchfile::ServiceSpec;
 use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 

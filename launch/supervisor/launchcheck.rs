@@ -6,14 +6,14 @@
 //! restarted until the restart limit.
 use crate::args::ClockKind;
 use crate::cli::{Cli, Command, RunService};
-use crate::launchfile::{LaunchError, LaunchSpec};
+use crate::supervisor::launchfile::{LaunchError, LaunchSpec};
 use clap::Parser;
 use std::path::Path;
 
 /// The heartbeat name of `service`, or why it cannot be supervised.
 fn heartbeat_name(service: &RunService) -> Result<&'static str, &'static str> {
     Ok(match service {
-        RunService::Record(_) => crate::launchfile::RECORDER,
+        RunService::Record(_) => crate::supervisor::launchfile::RECORDER,
         RunService::ScanPattern(_) => "scan-pattern",
         RunService::SimClock(_) => "sim-clock",
         RunService::Wheels(_) => "wheels",
@@ -127,7 +127,7 @@ mod tests {
 
     #[test]
     fn the_shipped_launch_files_pass() {
-        use crate::launchfile::Placeholders;
+        use crate::supervisor::launchfile::Placeholders;
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let values = Placeholders {
             scenario: Some("tests/scenarios/launch-short.toml".into()),

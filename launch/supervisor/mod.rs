@@ -5,8 +5,9 @@
 //!   arrives, and its dependants start after that.
 //! * Death: every 5 ms the launcher reaps its children (`try_wait`); a dead
 //!   child's iceoryx2 resources are cleaned before anything else, then its
-//!   restart policy decides (`supervise.rs`): restart after a back-off,
-//!   leave it, or escalate.
+//!   restart policy decides ([`policy`]): restart after a back-off,
+//!   leave it, or escalate. What to do with each service in each tick is
+//!   the pure phase machine ([`phase`]); this file does what it says.
 //! * Hangs: a service whose heartbeat is older than its deadline (a
 //!   SIGSTOPped one, say) is SIGKILLed as a group and handled as a death.
 //! * Escalation (a critical service over its intensity limit) and SIGINT /
@@ -14,13 +15,22 @@
 //!   (bounded) for the wheels to stand still, SIGTERM the services in
 //!   reverse start order, SIGKILL what is left after the timeout, remove
 //!   the domain's shared memory.
+pub mod launchcheck;
+pub mod launchfile;
+pub mod launchlock;
+pub mod mission;
+pub mod phase;
+pub mod policy;
+pub mod sd_notify;
+pub mod spawn;
+
 use crate::args::{Common, LaunchArgs};
 use crate::exit::{self, Failure, Outcome};
-use crate::launchfile::{LaunchSpec, Placeholders, ServiceSpec};
-use crate::mission::{End, MissionWatch};
-use crate::sd_notify::Notifier;
-use crate::spawn::{signal_group, spawn};
-use crate::supervise::{Decision, RestartTracker, Stopped};
+use crate::supervisor::launchfile::{LaunchSpec, Placeholders, ServiceSpec};
+use crate::supervisor::mission::{End, MissionWatch};
+use crate::supervisor::policy::{Decision, RestartTracker, Stopped};
+use crate::supervisor::sd_notify::Notifier;
+use crate::supervisor::spawn::{signal_group, spawn};
 use agv_shared::clock::{Clock, MonotonicClock};
 use agv_shared::domain::Domain;
 use agv_shared::msg::{
@@ -29,6 +39,7 @@ use agv_shared::msg::{
 };
 use agv_shared::topics;
 use agv_shared::transport::{Publisher, Subscriber, cleanup_dead_nodes};
+use phase::{Deadlines, Seen, Step};
 use std::io::Write as _;
 use std::path::Path;
 use std::process::Child;
@@ -41,21 +52,8 @@ const HEALTHY_AFTER: Duration = Duration::from_secs(10);
 /// Wheel speed below which the vehicle counts as stopped, rad/s.
 const STANDSTILL_RADPS: f32 = 0.05;
 
-#[derive(Debug)]
-enum Phase {
-    /// Waiting for dependencies or a back-off to pass.
-    Waiting { not_before: Instant },
-    /// Running, not yet heard from.
-    Starting { child: Child, since: Instant },
-    /// Running and beating.
-    Up {
-        child: Child,
-        since: Instant,
-        last_beat: Instant,
-    },
-    /// Stopped for good (its policy said so).
-    Done,
-}
+/// A service's phase with its process.
+type Phase = phase::Phase<Child>;
 
 struct Supervised {
     spec: ServiceSpec,
@@ -107,11 +105,12 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     if let Some(output) = &args.record {
         spec = spec.with_recorder(output, scenario_path.as_deref());
     }
-    crate::launchcheck::check(&spec, &args.file, domain.name()).map_err(exit::config)?;
+    crate::supervisor::launchcheck::check(&spec, &args.file, domain.name())
+        .map_err(exit::config)?;
     // One launcher per domain: a second one would start a second system on
     // the same topics, and its end-of-run clean would pull the first one's
     // shared memory away.
-    let _lock = crate::launchlock::LaunchLock::take(&domain).map_err(exit::config)?;
+    let _lock = crate::supervisor::launchlock::LaunchLock::take(&domain).map_err(exit::config)?;
     // A run starts from its scenario, not from the records a crashed run
     // left (the plant's state, the world's verdict); an operator's stop on
     // record stays.
@@ -182,7 +181,6 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         let phases_before: Vec<(u8, u32)> = services.iter().map(phase_code).collect();
         for s in &mut services {
             let name = s.spec.name.clone();
-            let heard = beats.contains(&name);
             let exited = match &mut s.phase {
                 Phase::Starting { child, .. } | Phase::Up { child, .. } => {
                     child.try_wait().ok().flatten()
@@ -192,81 +190,54 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
             if let Some(status) = exited {
                 s.last_exit_ns = MonotonicClock::now_ns();
                 tracing::warn!(service = %name, %status, "exited");
-                let how = if status.success() {
-                    Stopped::Clean
-                } else {
-                    Stopped::Failed
-                };
-                s.phase = handle_stop(s, &domain, how, now, started, &mut escalated);
-                continue;
             }
-            let phase = std::mem::replace(&mut s.phase, Phase::Done);
-            s.phase = match phase {
-                Phase::Waiting { not_before } => {
-                    // A restart does not wait for a dependency that is gone for
-                    // good (a recorder that died must not keep the planner
-                    // down); the first start does (see `stranded` below).
-                    let deps_up = s
-                        .spec
-                        .after
-                        .iter()
-                        .all(|d| up.contains(d) || (s.restarts > 0 && done.contains(d)));
-                    if now >= not_before && deps_up {
-                        match spawn(&s.spec, domain.name(), &spec.clock) {
-                            Ok(child) => {
-                                tracing::info!(service = %name, pid = child.id(), "started");
-                                Phase::Starting { child, since: now }
-                            }
-                            Err(e) => {
-                                tracing::error!(service = %name, "cannot start: {e}");
-                                Phase::Waiting {
-                                    not_before: now + Duration::from_secs(1),
-                                }
-                            }
-                        }
-                    } else {
-                        Phase::Waiting { not_before }
+            let seen = Seen {
+                now,
+                heard: beats.contains(&name),
+                exited: exited.map(|status| status.success()),
+                dependencies_met: phase::dependencies_met(
+                    &s.spec.after,
+                    &up,
+                    &done,
+                    s.restarts > 0,
+                ),
+            };
+            let deadlines = Deadlines::for_heartbeat(s.spec.heartbeat_timeout, HEALTHY_AFTER);
+            let was_up = matches!(s.phase, Phase::Up { .. });
+            let (next, healthy) = phase::step(
+                std::mem::replace(&mut s.phase, Phase::Done),
+                &seen,
+                &deadlines,
+            );
+            if healthy {
+                s.tracker.on_healthy();
+            }
+            s.phase = match next {
+                Step::Stay(next) => {
+                    if let (false, Phase::Up { since, .. }) = (was_up, &next) {
+                        tracing::info!(service = %name, up_after_ms = now.duration_since(*since).as_millis() as u64, "up");
                     }
+                    next
                 }
-                Phase::Starting { child, since } => {
-                    if heard {
-                        tracing::info!(service = %name, up_after_ms = now.duration_since(since).as_millis() as u64, "up");
-                        Phase::Up {
-                            child,
-                            since,
-                            last_beat: now,
-                        }
-                    } else if now.duration_since(since) > s.spec.heartbeat_timeout * 20 {
-                        // Never came up: treat like a hang.
-                        kill_and_reap(child);
-                        handle_stop(s, &domain, Stopped::Hung, now, started, &mut escalated)
-                    } else {
-                        Phase::Starting { child, since }
+                Step::Start => match spawn(&s.spec, domain.name(), &spec.clock) {
+                    Ok(child) => {
+                        tracing::info!(service = %name, pid = child.id(), "started");
+                        Phase::Starting { child, since: now }
                     }
-                }
-                Phase::Up {
-                    child,
-                    since,
-                    last_beat,
-                } => {
-                    let last_beat = if heard { now } else { last_beat };
-                    if now.duration_since(since) > HEALTHY_AFTER {
-                        s.tracker.on_healthy();
-                    }
-                    if now.duration_since(last_beat) > s.spec.heartbeat_timeout {
-                        s.last_exit_ns = MonotonicClock::now_ns();
-                        tracing::warn!(service = %name, silent_ms = now.duration_since(last_beat).as_millis() as u64, "hung: killing");
-                        kill_and_reap(child);
-                        handle_stop(s, &domain, Stopped::Hung, now, started, &mut escalated)
-                    } else {
-                        Phase::Up {
-                            child,
-                            since,
-                            last_beat,
+                    Err(e) => {
+                        tracing::error!(service = %name, "cannot start: {e}");
+                        Phase::Waiting {
+                            not_before: now + Duration::from_secs(1),
                         }
                     }
+                },
+                Step::KillHung(child) => {
+                    s.last_exit_ns = MonotonicClock::now_ns();
+                    tracing::warn!(service = %name, "hung (no heartbeat in time): killing");
+                    kill_and_reap(child);
+                    handle_stop(s, &domain, Stopped::Hung, now, started, &mut escalated)
                 }
-                Phase::Done => Phase::Done,
+                Step::Exited(how) => handle_stop(s, &domain, how, now, started, &mut escalated),
             };
         }
         // A dependency that stopped for good before its dependant ever
@@ -383,9 +354,6 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     }
 }
 
-/// A loopback TCP port free now, for the emulated LMS-151 (the world
-/// binds it a moment later; another process taking it in between makes
-/// the world fail to start, loudly).
 /// The run's parameters where `{params}` points: written whole (every
 /// section, defaults included), so a service reads what the run used.
 fn write_params(domain: &Domain, params: &agv_shared::params::Params) -> Result<(), Failure> {
@@ -396,6 +364,9 @@ fn write_params(domain: &Domain, params: &agv_shared::params::Params) -> Result<
         .map_err(|e| exit::runtime(anyhow::anyhow!("writing {}: {e}", path.display())))
 }
 
+/// A loopback TCP port free now, for the emulated LMS-151 (the world
+/// binds it a moment later; another process taking it in between makes
+/// the world fail to start, loudly).
 fn free_loopback_port() -> anyhow::Result<u16> {
     let listener = std::net::TcpListener::bind("127.0.0.1:0")
         .map_err(|e| anyhow::anyhow!("finding a free loopback port: {e}"))?;

@@ -2,7 +2,7 @@
 //! arguments, in which order, and how each is supervised. Read strictly and
 //! checked whole before anything starts: a bad file is rejected naming the
 //! file, the key and the reason.
-use crate::supervise::{RestartPolicy, RestartRules};
+use crate::supervisor::policy::{RestartPolicy, RestartRules};
 use agv_shared::params::locate_toml_error;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

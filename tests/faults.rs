@@ -352,88 +352,118 @@ fn slowest(report: &Report, from: f64, to: f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// One target killed (or stopped) `at_s` into the short mission: detected,
+/// answered by its consumers within `deadline_s`, restarted, and the goal
+/// still reached. One test per target, so one failure hides no other.
+fn one_fault<T: agv_shared::msg::Sample>(
+    name: &str,
+    topic: &'static agv_shared::topics::Topic<T>,
+    target: &str,
+    signal: i32,
+    deadline_s: f64,
+    reactions: &[&str],
+) -> (Recovery, Report) {
+    let mut m = Mission::start(name, "launch-short", |t| t);
+    let sub = Subscriber::polling(&m.node, topic).unwrap();
+    m.wait_for_sim_time(15.0);
+    let r = inject(&mut m, target, signal, || newest_stamp::<T>(&sub));
+    assert_reacted(&m, target, &r, deadline_s, reactions);
+    drop(sub);
+    let report = m.finish_at_goal();
+    assert!(report.min_clearance_m >= 0.2, "{}", report.summary());
+    (r, report)
+}
+
 #[test]
-fn every_service_killed_in_turn_during_a_mission_and_the_goal_is_still_reached() {
-    let mut m = Mission::start("faults", "thesis-transversal", |t| t);
-    let scans = Subscriber::polling(&m.node, &topics::SCAN_FRONT).unwrap();
-    let navs = Subscriber::polling(&m.node, &topics::POSE_NAV).unwrap();
-    let tracks = Subscriber::polling(&m.node, &topics::TRACKS).unwrap();
-    let commands = Subscriber::polling(&m.node, &topics::DRIVE_COMMAND).unwrap();
-    let wheels = Subscriber::polling(&m.node, &topics::WHEELS_STATE).unwrap();
+fn a_killed_lms151_driver_stops_the_vehicle_on_a_stale_scan_and_comes_back() {
+    one_fault(
+        "fault-lms",
+        &topics::SCAN_FRONT,
+        "lms151",
+        libc::SIGKILL,
+        0.2,
+        &["wheel loop: stale scan"],
+    );
+}
 
-    // Each consumer's deadline (simulated s) and what it must do past it.
-    m.wait_for_sim_time(20.0);
-    let r = inject(&mut m, "lms151", libc::SIGKILL, || {
-        newest_stamp::<ScanFrame>(&scans)
-    });
-    assert_reacted(&m, "lms151", &r, 0.2, &["wheel loop: stale scan"]);
+#[test]
+fn a_killed_nav200_driver_slows_the_vehicle_to_dead_reckoning_and_comes_back() {
+    one_fault(
+        "fault-nav",
+        &topics::POSE_NAV,
+        "nav200",
+        libc::SIGKILL,
+        1.0,
+        &["planner: slow"],
+    );
+}
 
-    m.wait_for_sim_time(40.0);
-    let r = inject(&mut m, "nav200", libc::SIGKILL, || {
-        newest_stamp::<NavPose>(&navs)
-    });
-    assert_reacted(&m, "nav200", &r, 1.0, &["planner: slow"]);
-
-    m.wait_for_sim_time(60.0);
-    let r = inject(&mut m, "tracker", libc::SIGKILL, || {
-        newest_stamp::<TrackList>(&tracks)
-    });
+#[test]
+fn a_killed_tracker_makes_the_planner_hold_and_comes_back() {
     // The planner holds; if it had not cycled yet, its last command
     // expires first and the wheel loop stops on it.
-    assert_reacted(
-        &m,
+    one_fault(
+        "fault-tracker",
+        &topics::TRACKS,
         "tracker",
-        &r,
+        libc::SIGKILL,
         0.5,
         &["planner: hold", "wheel loop: stale command"],
     );
+}
 
-    // The person crosses the path ahead between about 80 s and 100 s.
-    m.wait_for_sim_time(85.0);
-    let planner_killed = Instant::now();
-    let r = inject(&mut m, "planner", libc::SIGKILL, || {
-        newest_stamp::<DriveCommand>(&commands)
-    });
-    assert_reacted(&m, "planner", &r, 0.3, &["wheel loop: stale command"]);
-    eprintln!("planner killed {:?} ago", planner_killed.elapsed());
-
-    m.wait_for_sim_time(115.0);
-    let wheels_killed = inject(&mut m, "wheels", libc::SIGKILL, || {
-        newest_stamp::<WheelState>(&wheels)
-    });
-
-    m.wait_for_sim_time(135.0);
-    let r = inject(&mut m, "planner", libc::SIGSTOP, || {
-        newest_stamp::<DriveCommand>(&commands)
-    });
-    assert_reacted(
-        &m,
-        "planner stopped",
-        &r,
+#[test]
+fn a_stopped_planner_is_killed_as_hung_and_its_commands_expire() {
+    one_fault(
+        "fault-planner-stop",
+        &topics::DRIVE_COMMAND,
+        "planner",
+        libc::SIGSTOP,
         0.3,
         &["wheel loop: stale command"],
     );
+}
 
-    drop((scans, navs, tracks, commands, wheels));
-    let report = m.finish_at_goal();
-    assert!(report.min_clearance_m >= 0.2, "{}", report.summary());
+#[test]
+fn a_killed_wheel_loop_leaves_the_motors_at_0_v_until_it_is_back() {
+    let (r, report) = one_fault(
+        "fault-wheels",
+        &topics::WHEELS_STATE,
+        "wheels",
+        libc::SIGKILL,
+        f64::INFINITY,
+        &[],
+    );
     // Without its wheel loop the plant gets no motor commands and applies
     // 0 V: the vehicle loses speed until the new loop takes over.
-    let at_kill = slowest(
-        &report,
-        wheels_killed.killed_at_sim_s - 0.2,
-        wheels_killed.killed_at_sim_s,
-    );
+    let at_kill = slowest(&report, r.killed_at_sim_s - 0.2, r.killed_at_sim_s);
     let after = slowest(
         &report,
-        wheels_killed.killed_at_sim_s,
-        wheels_killed.killed_at_sim_s + wheels_killed.silent_sim_s + 0.5,
+        r.killed_at_sim_s,
+        r.killed_at_sim_s + r.silent_sim_s + 0.5,
     );
     eprintln!("wheels: {at_kill:.3} m/s at the kill, {after:.3} m/s at the slowest after");
     assert!(
         after < at_kill - 0.02,
         "no loss of speed without the wheel loop"
     );
+}
+
+/// The planner killed while the thesis' person crosses the path ahead
+/// (between about 80 s and 100 s): the wheel loop stops on the stale
+/// command, the new planner resumes, no collision.
+#[test]
+fn a_planner_killed_while_a_person_crosses_leaves_the_vehicle_safe() {
+    let mut m = Mission::start("fault-planner", "thesis-transversal", |t| t);
+    let commands = Subscriber::polling(&m.node, &topics::DRIVE_COMMAND).unwrap();
+    m.wait_for_sim_time(85.0);
+    let r = inject(&mut m, "planner", libc::SIGKILL, || {
+        newest_stamp::<DriveCommand>(&commands)
+    });
+    assert_reacted(&m, "planner", &r, 0.3, &["wheel loop: stale command"]);
+    drop(commands);
+    let report = m.finish_at_goal();
+    assert!(report.min_clearance_m >= 0.2, "{}", report.summary());
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! One wheel-loop control cycle (`WheelController::update`): pose fusion
 //! prediction, safety checks, rate limits, two servo steps. With the same
 //! scan as last cycle (999 of 1000 cycles at 25 Hz scans) and with a new
-//! 541-beam scan to check against the protective field; and the servo step
-//! alone.
+//! 541-beam scan to check against the protective field; the wheel-loop
+//! node around it (what the process's cycle runs, transport aside); and
+//! the servo step alone.
 //!
 //! Run: `cargo bench --bench wheels_step`
 #![allow(clippy::expect_used)]
@@ -11,6 +12,7 @@ use agv_shared::msg::{BeamStatus, DriveCommand, DriveMode, Header, MotorFeedback
 use agv_shared::params::Params;
 use agv_wheels::controller::{Inputs, LoopConfig, WheelController};
 use agv_wheels::model::MotorModel;
+use agv_wheels::node::{LoopTiming, PUBLISH_EVERY, WheelsNode};
 use agv_wheels::servo::{ServoReference, ServoWeights, WheelServo, design};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -121,7 +123,33 @@ fn cycle(c: &mut Criterion) {
             black_box(sut.update(now, black_box(&inputs)))
         })
     });
+    // What the process's cycle runs (transport aside): the node takes the
+    // cycle's new samples, ticks, and every tenth cycle makes its state
+    // and fused pose.
+    let mut node = WheelsNode::new(sut.clone());
+    let timing = LoopTiming::default();
+    node.on_scan(&fixed_scan);
+    node.on_command(&command_at(now));
+    group.bench_function("node_same_scan", |b| {
+        b.iter(|| {
+            now += 1_000_000;
+            node.on_feedback(&feedback_at(now));
+            if now.is_multiple_of(40_000_000) {
+                node.on_command(&command_at(now));
+            }
+            let motor = node.tick(now, true);
+            if (now / 1_000_000).is_multiple_of(PUBLISH_EVERY) {
+                black_box((node.state(now, &timing), node.fused_pose(now)));
+            }
+            black_box(motor)
+        })
+    });
     group.finish();
+    assert_eq!(
+        node.output().stop_reason,
+        None,
+        "the node bench timed driving"
+    );
 
     let motor = MotorModel::from_params(&params.motor);
     let mut servo = WheelServo::new(

@@ -2,10 +2,12 @@
 //! LMS-151 and NAV-200 emulators (the same device models `agv run world`
 //! serves), their output turned into samples by the drivers' own
 //! conversions (`agv_lms151::convert`, `agv_nav200::convert`), with the
-//! drivers' timing: a scan every device period stamped at its first beam,
+//! drivers' timing: a scan every device period stamped at its first beam
+//! by the device's clock,
 //! a NAV-200 fix at the end of each ~8 Hz measurement cycle (the driver
 //! polls again at once), stamped when it is answered.
-use agv_lms151::convert::{Mount, first_beam_ns, to_scan_frame};
+use agv_lms151::convert::{Mount, to_scan_frame};
+use agv_lms151::device_clock::DeviceClock;
 use agv_lms151::emulator::{Device as LmsDevice, ScanSource};
 use agv_nav200::convert::{measured_at_ns, to_nav_pose};
 use agv_nav200::device::Device as NavDevice;
@@ -55,6 +57,7 @@ pub struct Lms {
     period_ns: u64,
     next_ns: u64,
     frame: Box<ScanFrame>,
+    clock: DeviceClock,
 }
 
 impl Lms {
@@ -78,6 +81,7 @@ impl Lms {
             period_ns,
             next_ns: 0,
             frame: Box::default(),
+            clock: DeviceClock::default(),
         }
     }
 
@@ -99,7 +103,7 @@ impl Lms {
         if !to_scan_frame(&data, &self.mount, self.range_max_m, &mut self.frame) {
             return None;
         }
-        self.frame.header.stamp_ns = first_beam_ns(&data, now_ns);
+        self.frame.header.stamp_ns = self.clock.first_beam_ns(&data, now_ns);
         Some(&self.frame)
     }
 }

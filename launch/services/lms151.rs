@@ -5,7 +5,8 @@
 use crate::args::{Common, Lms151Args};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
-use agv_lms151::convert::{Mount, first_beam_ns, to_scan_frame};
+use agv_lms151::convert::{Mount, to_scan_frame};
+use agv_lms151::device_clock::DeviceClock;
 use agv_lms151::driver::{Driver, DriverConfig, DriverStats, Events};
 use agv_lms151::scandata::ScanData;
 use agv_shared::clock::Clock;
@@ -25,6 +26,7 @@ struct Publish<'a> {
     frame: Box<ScanFrame>,
     failures: u64,
     last_scan: Option<Instant>,
+    device_clock: DeviceClock,
 }
 
 impl Events for Publish<'_> {
@@ -33,11 +35,11 @@ impl Events for Publish<'_> {
             self.failures += 1;
             return;
         }
-        // Stamped at the first beam: on the run's clock, the receipt is
-        // now minus what passed since.
+        // Stamped at the first beam, by the device's own clock mapped onto
+        // the run's (the receipt is now minus what passed since).
         let received_ns =
             (self.ctx.clock.now().ns()).saturating_sub(received.elapsed().as_nanos() as u64);
-        let stamp = agv_shared::clock::Stamp(first_beam_ns(scan, received_ns));
+        let stamp = agv_shared::clock::Stamp(self.device_clock.first_beam_ns(scan, received_ns));
         if self.scans.publish(*self.frame, stamp).is_err() {
             self.failures += 1;
         }
@@ -82,6 +84,7 @@ pub fn run(common: &Common, args: &Lms151Args) -> Outcome {
         frame: Box::default(),
         failures: 0,
         last_scan: None,
+        device_clock: DeviceClock::default(),
     };
     let mut config = DriverConfig::new(&args.device);
     config.frequency = lms.frequency_hz * 100;

@@ -78,14 +78,6 @@ pub fn to_scan_frame(
     true
 }
 
-/// When the first beam was measured, on the clock `received_ns` is on:
-/// the receipt minus the device's own time from first beam to
-/// transmission (the scan's stamp, as the driver and the simulation
-/// publish it).
-pub fn first_beam_ns(scan: &ScanData, received_ns: u64) -> u64 {
-    received_ns.saturating_sub(u64::from(scan_age_us(scan)) * 1000)
-}
-
 /// Microseconds from the first point to transmission (u32 clock, wraps).
 pub fn scan_age_us(scan: &ScanData) -> u32 {
     scan.time_of_transmission_us

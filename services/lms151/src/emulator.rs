@@ -123,7 +123,7 @@ impl Device {
         // it was measured then: a real device's first beam is ~0.75 of a
         // period older than its transmission, and saying so here made
         // every emulated scan 30 ms older than its content (the driver
-        // stamps by what the telegram says, `convert::first_beam_ns`).
+        // stamps by what the telegram says, `device_clock::DeviceClock`).
         let now_us = now.as_micros() as u32;
         ScanData {
             streamed,

@@ -10,6 +10,7 @@
 
 pub mod command;
 pub mod convert;
+pub mod device_clock;
 pub mod driver;
 pub mod emulator;
 pub mod error;

@@ -14,8 +14,7 @@
 //! millisecond, so the times it prints are measured, not guessed.
 use crate::util::harness::{TestDomain, WATCHDOG};
 use agv_shared::msg::{
-    DriveCommand, DriveMode, Heartbeat, LauncherState, MissionState, NavPose, ScanFrame,
-    StopReason, TrackList, WheelState,
+    DriveCommand, DriveMode, Heartbeat, LauncherState, MissionState, StopReason, WheelState,
 };
 use agv_shared::topics;
 use agv_shared::transport::Subscriber;

@@ -68,6 +68,9 @@ pub struct WorldArgs {
 /// `agv run nav200`.
 #[derive(Debug, Clone, Args)]
 pub struct Nav200Args {
+    /// Parameters (TOML; its `[nav200]` section); default: the thesis'.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
     /// The serial port (a pty path or a link to one in simulation).
     #[arg(long, default_value = "/dev/ttyUSB0")]
     pub port: std::path::PathBuf,

@@ -90,7 +90,7 @@ impl Vehicle {
             DiffDrive::from_params(&params.vehicle),
             start,
         );
-        let mut controller = WheelController::new(params, LoopConfig::default())?;
+        let mut controller = WheelController::new(params, LoopConfig::from_params(&params.wheels))?;
         controller.set_pose(0, start.x, start.y, start.heading);
         let config = PlannerConfig::from_params(params);
         let goal = Goal {

@@ -1,4 +1,4 @@
-//! `agv run nav200 --port PATH`: the NAV-200 driver process. The link
+//! `agv run nav200 --params FILE --port PATH`: the NAV-200 driver process. The link
 //! (`agv_nav200::driver`) owns the port and the polling; the conversion
 //! (`agv_nav200::convert`, the same the reference simulation uses) makes
 //! each outcome a pose/nav sample: a valid fix, "no position" or a timeout,
@@ -75,6 +75,7 @@ impl Events for Publish<'_> {
 
 /// Runs the driver until SIGINT/SIGTERM.
 pub fn run(common: &Common, args: &Nav200Args) -> Outcome {
+    let params = crate::params::load(args.params.as_deref())?.nav200;
     let ctx = Context::open(common, "nav200")?;
     let mut events = Publish {
         ctx: &ctx,
@@ -84,7 +85,7 @@ pub fn run(common: &Common, args: &Nav200Args) -> Outcome {
         last_idle: None,
         stalls: 0,
     };
-    let mut driver = Driver::new(DriverConfig::new(args.port.clone()));
+    let mut driver = Driver::new(DriverConfig::from_params(args.port.clone(), &params));
     tracing::info!(port = %args.port.display(), "NAV-200 driver starting");
     driver.run(&mut events);
     tracing::info!(stats = ?driver.stats(), "NAV-200 driver stopped");

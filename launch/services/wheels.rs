@@ -46,7 +46,7 @@ pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     let config = LoopConfig {
         protective_field: !args.no_protective_field,
         max_command_validity_ns: args.max_command_validity.as_nanos() as u64,
-        ..LoopConfig::default()
+        ..LoopConfig::from_params(&params.wheels)
     };
     let mut node = WheelsNode::new(WheelController::new(&params, config).map_err(exit::config)?);
     // Lock-step in simulation: the loop sleeps until the plant's next tick.

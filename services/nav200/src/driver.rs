@@ -23,17 +23,29 @@ pub struct DriverConfig {
     pub timeouts_before_reinit: u32,
     /// Sliding mean the device averages over (PN).
     pub sliding_mean: u8,
+    /// First wait before reopening a port that failed; doubles up to
+    /// `backoff_max`.
+    pub backoff_min: Duration,
+    /// Longest wait before reopening.
+    pub backoff_max: Duration,
 }
 
 impl DriverConfig {
-    /// Defaults for `port`.
-    pub fn new(port: PathBuf) -> Self {
+    /// The link a parameter file's `[nav200]` gives, on `port`.
+    pub fn from_params(port: PathBuf, p: &agv_shared::params::Nav200Params) -> Self {
         Self {
             port,
-            reply_timeout: Duration::from_millis(500),
-            timeouts_before_reinit: 3,
-            sliding_mean: 4,
+            reply_timeout: Duration::from_millis(p.reply_timeout_ms),
+            timeouts_before_reinit: p.timeouts_before_reinit,
+            sliding_mean: p.sliding_mean,
+            backoff_min: Duration::from_millis(p.backoff_min_ms),
+            backoff_max: Duration::from_millis(p.backoff_max_ms),
         }
+    }
+
+    /// The default `[nav200]` on `port`.
+    pub fn new(port: PathBuf) -> Self {
+        Self::from_params(port, &agv_shared::params::Nav200Params::default())
     }
 }
 
@@ -106,14 +118,14 @@ impl Driver {
 
     /// Runs until `events.idle` returns false.
     pub fn run(&mut self, events: &mut dyn Events) {
-        let mut backoff = Duration::from_millis(100);
+        let mut backoff = self.config.backoff_min;
         loop {
             if !events.idle(&self.stats()) {
                 return;
             }
             match open_port(&self.config.port, Duration::from_millis(100)) {
                 Ok(port) => {
-                    backoff = Duration::from_millis(100);
+                    backoff = self.config.backoff_min;
                     match self.session(port, events) {
                         Ok(()) => return,
                         Err(e) => {
@@ -135,7 +147,7 @@ impl Driver {
                 }
                 std::thread::sleep(Duration::from_millis(20));
             }
-            backoff = (backoff * 2).min(Duration::from_secs(2));
+            backoff = (backoff * 2).min(self.config.backoff_max);
         }
     }
 
@@ -230,5 +242,21 @@ impl Driver {
             }
         }
         Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_figures_the_driver_was_tuned_with() {
+        let c = DriverConfig::new(PathBuf::from("/dev/ttyUSB0"));
+        assert_eq!((c.sliding_mean, c.timeouts_before_reinit), (4, 3));
+        assert_eq!(c.reply_timeout, Duration::from_millis(500));
+        assert_eq!(
+            (c.backoff_min, c.backoff_max),
+            (Duration::from_millis(100), Duration::from_secs(2))
+        );
     }
 }

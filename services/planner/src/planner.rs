@@ -55,6 +55,9 @@ pub struct PlannerConfig {
     pub min_obstacle_radius_m: f64,
     /// Tracks slower than this are static geometry, m/s.
     pub min_mover_speed_mps: f64,
+    /// Inside the goal tolerance the vehicle has arrived once slower than
+    /// this, m/s.
+    pub at_rest_mps: f64,
     /// Tangent bug.
     pub bug: BugConfig,
     /// Moving-obstacle policy.
@@ -62,58 +65,45 @@ pub struct PlannerConfig {
 }
 
 impl Default for PlannerConfig {
+    /// The default parameter file's planner (the thesis vehicle's
+    /// footprint and limits).
     fn default() -> Self {
-        Self {
-            footprint: Footprint {
-                half_length: 0.5,
-                half_width: 0.3,
-            },
-            inflation_m: 0.8,
-            range_m: 20.0,
-            cruise_mps: 0.25,
-            goal_tolerance_m: 0.25,
-            heading_full_rad: 20f64.to_radians(),
-            heading_stop_rad: 75f64.to_radians(),
-            command_valid_s: 0.3,
-            scan_timeout_s: 0.3,
-            pose_timeout_s: 0.3,
-            tracks_timeout_s: 0.5,
-            nav_timeout_s: 1.0,
-            dead_reckoning_mps: 0.1,
-            bins: 360,
-            mask_margin_m: 0.3,
-            min_obstacle_radius_m: 0.25,
-            min_mover_speed_mps: 0.15,
-            bug: BugConfig::default(),
-            policy: PolicyConfig::default(),
-        }
+        Self::from_params(&agv_shared::params::Params::default())
     }
 }
 
 impl PlannerConfig {
     /// The configuration a parameter file gives: the vehicle's footprint
-    /// and limits (`[vehicle]`) and the planner's own section; speeds at
-    /// most the vehicle's top speed.
+    /// and limits (`[vehicle]`) and the planner's own section with
+    /// `[planner.bug]` and `[planner.policy]`; speeds at most the
+    /// vehicle's top speed.
     pub fn from_params(params: &agv_shared::params::Params) -> Self {
         let (v, p) = (&params.vehicle, &params.planner);
-        let mut config = Self::default();
-        config.footprint.half_length = v.footprint_length_m / 2.0;
-        config.footprint.half_width = v.footprint_width_m / 2.0;
-        config.inflation_m = p.inflation_m;
-        config.range_m = p.range_m;
-        config.cruise_mps = p.cruise_mps.min(v.max_speed_mps);
-        config.goal_tolerance_m = p.goal_tolerance_m;
-        config.command_valid_s = p.command_valid_s;
-        config.scan_timeout_s = p.scan_timeout_s;
-        config.pose_timeout_s = p.pose_timeout_s;
-        config.tracks_timeout_s = p.tracks_timeout_s;
-        config.nav_timeout_s = p.nav_timeout_s;
-        config.dead_reckoning_mps = p.dead_reckoning_mps;
-        config.policy.max_speed_mps = p.max_speed_mps.min(v.max_speed_mps);
-        config.policy.accel_mps2 = v.max_accel_mps2;
-        config.policy.decel_mps2 = v.stop_decel_mps2;
-        config.policy.turn_rate_radps = v.max_turn_rate_radps;
-        config
+        Self {
+            footprint: Footprint {
+                half_length: v.footprint_length_m / 2.0,
+                half_width: v.footprint_width_m / 2.0,
+            },
+            inflation_m: p.inflation_m,
+            range_m: p.range_m,
+            cruise_mps: p.cruise_mps.min(v.max_speed_mps),
+            goal_tolerance_m: p.goal_tolerance_m,
+            heading_full_rad: p.heading_full_deg.to_radians(),
+            heading_stop_rad: p.heading_stop_deg.to_radians(),
+            command_valid_s: p.command_valid_s,
+            scan_timeout_s: p.scan_timeout_s,
+            pose_timeout_s: p.pose_timeout_s,
+            tracks_timeout_s: p.tracks_timeout_s,
+            nav_timeout_s: p.nav_timeout_s,
+            dead_reckoning_mps: p.dead_reckoning_mps,
+            bins: p.bins as usize,
+            mask_margin_m: p.mask_margin_m,
+            min_obstacle_radius_m: p.min_obstacle_radius_m,
+            min_mover_speed_mps: p.min_mover_speed_mps,
+            at_rest_mps: p.at_rest_mps,
+            bug: BugConfig::from_params(&p.bug),
+            policy: PolicyConfig::from_params(params),
+        }
     }
 }
 
@@ -339,7 +329,7 @@ impl Planner {
         let to_goal = dist(pos, target);
         if to_goal <= tolerance {
             // Inside the tolerance: a controlled stop, arrived once at rest.
-            if speed_now.abs() < 0.02 {
+            if speed_now.abs() < cfg.at_rest_mps {
                 self.arrived = true;
                 return Decision::stop(MissionState::Arrived, None);
             }
@@ -435,5 +425,44 @@ impl Planner {
             time_to_collision_s,
             movers: self.movers.len(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_thesis_figures() {
+        let c = PlannerConfig::default();
+        assert_eq!(
+            (c.footprint.half_length, c.footprint.half_width),
+            (0.5, 0.3)
+        );
+        assert_eq!((c.inflation_m, c.range_m), (0.8, 20.0));
+        assert_eq!((c.cruise_mps, c.goal_tolerance_m), (0.25, 0.25));
+        assert_eq!(c.heading_full_rad, 20f64.to_radians());
+        assert_eq!(c.heading_stop_rad, 75f64.to_radians());
+        assert_eq!((c.command_valid_s, c.tracks_timeout_s), (0.3, 0.5));
+        assert_eq!((c.bins, c.mask_margin_m), (360, 0.3));
+        assert_eq!(
+            (c.min_obstacle_radius_m, c.min_mover_speed_mps),
+            (0.25, 0.15)
+        );
+        assert_eq!(c.at_rest_mps, 0.02);
+        let b = c.bug;
+        assert_eq!((b.jump_m, b.h_patience, b.wall_distance_m), (1.0, 5, 1.2));
+        assert_eq!(b.follow_gain, 1.0, "1 rad/m through degrees");
+        assert_eq!(
+            (b.lost_m, b.loop_radius_m, b.loop_min_arc_m),
+            (3.0, 0.6, 6.0)
+        );
+        let p = c.policy;
+        assert_eq!((p.horizon_s, p.step_s, p.margin_m), (10.0, 0.25, 0.5));
+        assert_eq!(p.offsets_rad[7], 135f64.to_radians());
+        assert_eq!(p.side_margin_rad, 15f64.to_radians());
+        // The vehicle's limits (Table 5.1): what every launched planner used.
+        assert_eq!((p.accel_mps2, p.decel_mps2), (0.125, 0.5));
+        assert_eq!((p.turn_rate_radps, p.max_speed_mps), (0.6, 0.5));
     }
 }

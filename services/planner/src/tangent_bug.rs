@@ -56,23 +56,31 @@ pub struct BugConfig {
     pub loop_min_arc_m: f64,
 }
 
-impl Default for BugConfig {
-    fn default() -> Self {
+impl BugConfig {
+    /// The settings a parameter file's `[planner.bug]` gives.
+    pub fn from_params(p: &agv_shared::params::BugParams) -> Self {
         Self {
-            jump_m: 1.0,
-            h_epsilon_m: 0.3,
-            h_patience: 5,
-            switch_gain_m: 0.5,
-            visible_hysteresis_m: 0.15,
-            leave_epsilon_m: 0.3,
-            wall_distance_m: 1.2,
-            follow_gain: 1.0,
-            lookahead_m: 1.0,
-            cluster_gap_m: 0.7,
-            lost_m: 3.0,
-            loop_radius_m: 0.6,
-            loop_min_arc_m: 6.0,
+            jump_m: p.jump_m,
+            h_epsilon_m: p.h_epsilon_m,
+            h_patience: p.h_patience,
+            switch_gain_m: p.switch_gain_m,
+            visible_hysteresis_m: p.visible_hysteresis_m,
+            leave_epsilon_m: p.leave_epsilon_m,
+            wall_distance_m: p.wall_distance_m,
+            follow_gain: p.follow_gain_deg_per_m.to_radians(),
+            lookahead_m: p.lookahead_m,
+            cluster_gap_m: p.cluster_gap_m,
+            lost_m: p.lost_m,
+            loop_radius_m: p.loop_radius_m,
+            loop_min_arc_m: p.loop_min_arc_m,
         }
+    }
+}
+
+impl Default for BugConfig {
+    /// The default `[planner.bug]`.
+    fn default() -> Self {
+        Self::from_params(&agv_shared::params::BugParams::default())
     }
 }
 

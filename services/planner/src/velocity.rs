@@ -60,22 +60,33 @@ pub struct PolicyConfig {
     pub static_margin_m: f64,
 }
 
-impl Default for PolicyConfig {
-    fn default() -> Self {
+impl PolicyConfig {
+    /// The policy a parameter file gives: `[planner.policy]`, the
+    /// vehicle's acceleration, braking and turn-rate limits (`[vehicle]`),
+    /// and `planner.max_speed_mps` at most the vehicle's top speed.
+    pub fn from_params(params: &agv_shared::params::Params) -> Self {
+        let (v, p) = (&params.vehicle, &params.planner.policy);
         Self {
-            horizon_s: 10.0,
-            step_s: 0.25,
-            margin_m: 0.5,
-            pass_ahead_s: 2.0,
-            speed_step_mps: 0.05,
-            offsets_rad: [10.0, 20.0, 30.0, 45.0, 60.0, 80.0, 110.0, 135.0].map(f64::to_radians),
-            side_margin_rad: 15f64.to_radians(),
-            accel_mps2: 0.125,
-            decel_mps2: 0.125,
-            turn_rate_radps: 0.6,
-            max_speed_mps: 0.5,
-            static_margin_m: 0.2,
+            horizon_s: p.horizon_s,
+            step_s: p.step_s,
+            margin_m: p.margin_m,
+            pass_ahead_s: p.pass_ahead_s,
+            speed_step_mps: p.speed_step_mps,
+            offsets_rad: p.offsets_deg.map(f64::to_radians),
+            side_margin_rad: p.side_margin_deg.to_radians(),
+            accel_mps2: v.max_accel_mps2,
+            decel_mps2: v.stop_decel_mps2,
+            turn_rate_radps: v.max_turn_rate_radps,
+            max_speed_mps: params.planner.max_speed_mps.min(v.max_speed_mps),
+            static_margin_m: p.static_margin_m,
         }
+    }
+}
+
+impl Default for PolicyConfig {
+    /// The default parameter file's policy (the thesis vehicle's limits).
+    fn default() -> Self {
+        Self::from_params(&agv_shared::params::Params::default())
     }
 }
 

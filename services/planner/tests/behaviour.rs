@@ -103,10 +103,25 @@ impl World {
 fn without_a_goal_the_vehicle_is_idle_and_held() {
     let mut planner = Planner::new(PlannerConfig::default());
     let w = World::at(S);
-    let d = planner.step(&Inputs { goal: None, ..w.inputs() }, S);
-    assert_eq!((d.mission, d.mode, d.hold), (MissionState::Idle, DriveMode::Stop, Some(Hold::NoGoal)));
+    let d = planner.step(
+        &Inputs {
+            goal: None,
+            ..w.inputs()
+        },
+        S,
+    );
+    assert_eq!(
+        (d.mission, d.mode, d.hold),
+        (MissionState::Idle, DriveMode::Stop, Some(Hold::NoGoal))
+    );
     let nan = goal_at(f64::NAN, 0.0);
-    let d = planner.step(&Inputs { goal: Some(&nan), ..w.inputs() }, S);
+    let d = planner.step(
+        &Inputs {
+            goal: Some(&nan),
+            ..w.inputs()
+        },
+        S,
+    );
     assert_eq!(d.hold, Some(Hold::NoGoal));
 }
 
@@ -115,7 +130,10 @@ fn a_free_way_drives_straight_to_the_goal() {
     let mut planner = Planner::new(PlannerConfig::default());
     let w = World::at(S);
     let d = planner.step(&w.inputs(), S);
-    assert_eq!((d.mission, d.mode, d.hold), (MissionState::Driving, DriveMode::Drive, None));
+    assert_eq!(
+        (d.mission, d.mode, d.hold),
+        (MissionState::Driving, DriveMode::Drive, None)
+    );
     assert!(d.heading.abs() < 1e-6, "heading {}", d.heading);
     assert!(d.speed > 0.0, "speed {}", d.speed);
 }
@@ -126,8 +144,17 @@ fn stale_tracks_hold_the_vehicle() {
     let mut w = World::at(S);
     w.tracks.header.stamp_ns = S - S * 6 / 10;
     let d = planner.step(&w.inputs(), S);
-    assert_eq!((d.mission, d.mode, d.hold), (MissionState::Waiting, DriveMode::Stop, Some(Hold::Tracks)));
-    let d = planner.step(&Inputs { tracks: None, ..w.inputs() }, S);
+    assert_eq!(
+        (d.mission, d.mode, d.hold),
+        (MissionState::Waiting, DriveMode::Stop, Some(Hold::Tracks))
+    );
+    let d = planner.step(
+        &Inputs {
+            tracks: None,
+            ..w.inputs()
+        },
+        S,
+    );
     assert_eq!(d.hold, Some(Hold::Tracks));
 }
 
@@ -161,7 +188,11 @@ fn without_a_nav_fix_for_a_second_the_vehicle_drives_at_dead_reckoning_speed() {
     w.pose.last_nav_stamp_ns = S;
     let d = planner.step(&w.inputs(), 3 * S);
     assert_eq!(d.mode, DriveMode::Drive);
-    assert!(d.speed <= config.dead_reckoning_mps + 1e-9, "speed {}", d.speed);
+    assert!(
+        d.speed <= config.dead_reckoning_mps + 1e-9,
+        "speed {}",
+        d.speed
+    );
 }
 
 #[test]
@@ -171,7 +202,18 @@ fn at_rest_within_the_tolerance_is_arrived_and_a_new_goal_clears_it() {
     w.goal = goal_at(0.1, 0.0);
     assert_eq!(planner.step(&w.inputs(), S).mission, MissionState::Arrived);
     // Arrived holds, whatever the inputs do next ...
-    assert_eq!(planner.step(&Inputs { tracks: None, ..w.inputs() }, S).mission, MissionState::Arrived);
+    assert_eq!(
+        planner
+            .step(
+                &Inputs {
+                    tracks: None,
+                    ..w.inputs()
+                },
+                S
+            )
+            .mission,
+        MissionState::Arrived
+    );
     // ... until another goal.
     w.goal = goal_at(10.0, 0.0);
     assert_eq!(planner.step(&w.inputs(), S).mission, MissionState::Driving);
@@ -185,7 +227,11 @@ fn a_wall_across_the_way_turns_the_vehicle_off_the_straight_line() {
     w.tracks = tracks_of(&w.scan, &w.pose);
     let d = planner.step(&w.inputs(), S);
     assert_eq!(d.mission, MissionState::Avoiding);
-    assert!(d.heading.abs() > 10f64.to_radians(), "heading {:.1} deg", d.heading.to_degrees());
+    assert!(
+        d.heading.abs() > 10f64.to_radians(),
+        "heading {:.1} deg",
+        d.heading.to_degrees()
+    );
 }
 
 #[test]
@@ -194,9 +240,14 @@ fn commands_name_their_inputs_and_are_valid_for_the_configured_time() {
     let mut planner = Planner::new(config);
     let w = World::at(S);
     let inputs_used = w.inputs();
-    let command = planner.step(&inputs_used, S).command(S, 300_000_000, &inputs_used, true);
+    let command = planner
+        .step(&inputs_used, S)
+        .command(S, 300_000_000, &inputs_used, true);
     assert_eq!(command.valid_until_ns, S + 300_000_000);
-    assert_eq!(command.inputs, inputs::SCAN | inputs::POSE | inputs::TRACKS | inputs::GOAL);
+    assert_eq!(
+        command.inputs,
+        inputs::SCAN | inputs::POSE | inputs::TRACKS | inputs::GOAL
+    );
     assert_eq!((command.source_stamp_ns, command.pose_stamp_ns), (S, S));
     assert_eq!(command.origin(), CommandOrigin::Planner);
 }
@@ -218,8 +269,15 @@ fn a_track_list_is_decided_with_the_scan_and_pose_it_came_from_not_newer_ones() 
     n.on_pose(&pose_at(S + 35_000_000));
     n.on_tracks(&tracks_of(&scan, &pose));
     let c = n.tick(S + 45_000_000);
-    assert_eq!(c.command.source_stamp_ns, S, "decided on the tracks' own scan");
-    assert_eq!(c.command.pose_stamp_ns, S - 5_000_000, "and on the tracks' own pose");
+    assert_eq!(
+        c.command.source_stamp_ns, S,
+        "decided on the tracks' own scan"
+    );
+    assert_eq!(
+        c.command.pose_stamp_ns,
+        S - 5_000_000,
+        "and on the tracks' own pose"
+    );
     assert_eq!(c.decision.mode, DriveMode::Drive);
 }
 
@@ -253,7 +311,11 @@ fn a_goal_sample_replaces_the_fallback_and_a_non_finite_one_is_refused() {
     n.on_scan(&scan);
     n.on_pose(&pose);
     n.on_tracks(&tracks_of(&scan, &pose));
-    assert_ne!(n.tick(S).command.inputs & inputs::GOAL, 0, "the command names the goal sample");
+    assert_ne!(
+        n.tick(S).command.inputs & inputs::GOAL,
+        0,
+        "the command names the goal sample"
+    );
 }
 
 #[test]
@@ -266,5 +328,8 @@ fn node_commands_are_valid_for_the_configured_time_and_the_last_is_an_explicit_s
     let c = n.tick(S).command;
     assert_eq!(c.valid_until_ns - c.header.stamp_ns, 200_000_000);
     let stop = n.stop_command(2 * S);
-    assert_eq!((stop.origin(), stop.valid_until_ns), (CommandOrigin::Stop, 2 * S + 200_000_000));
+    assert_eq!(
+        (stop.origin(), stop.valid_until_ns),
+        (CommandOrigin::Stop, 2 * S + 200_000_000)
+    );
 }

@@ -21,14 +21,22 @@ pub struct KalmanConfig {
     pub initial_velocity_sigma: f64,
 }
 
-impl Default for KalmanConfig {
-    fn default() -> Self {
+impl KalmanConfig {
+    /// The settings a parameter file's `[tracker.kalman]` gives.
+    pub fn from_params(p: &agv_shared::params::KalmanParams) -> Self {
         Self {
-            accel_sigma: 0.5,
-            measurement_sigma: 0.03,
-            truncated_sigma: 0.3,
-            initial_velocity_sigma: 1.5,
+            accel_sigma: p.accel_sigma_mps2,
+            measurement_sigma: p.measurement_sigma_m,
+            truncated_sigma: p.truncated_sigma_m,
+            initial_velocity_sigma: p.initial_velocity_sigma_mps,
         }
+    }
+}
+
+impl Default for KalmanConfig {
+    /// The default `[tracker.kalman]`.
+    fn default() -> Self {
+        Self::from_params(&agv_shared::params::KalmanParams::default())
     }
 }
 
@@ -135,6 +143,13 @@ impl Kalman {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn defaults_are_the_thesis_figures() {
+        let c = KalmanConfig::default();
+        assert_eq!((c.accel_sigma, c.measurement_sigma), (0.5, 0.03));
+        assert_eq!((c.truncated_sigma, c.initial_velocity_sigma), (0.3, 1.5));
+    }
 
     #[test]
     fn constant_velocity_target_is_learned() {

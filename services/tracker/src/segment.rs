@@ -38,16 +38,24 @@ pub struct SegmentConfig {
     pub occluded_by_m: f64,
 }
 
-impl Default for SegmentConfig {
-    fn default() -> Self {
+impl SegmentConfig {
+    /// The settings a parameter file's `[tracker.segment]` gives.
+    pub fn from_params(p: &agv_shared::params::SegmentParams) -> Self {
         Self {
-            lambda_rad: 10f64.to_radians(),
-            range_sigma_m: 0.01,
-            max_gap_m: 0.4,
-            min_points: 3,
-            attach_factor: 2.0,
-            occluded_by_m: 0.2,
+            lambda_rad: p.lambda_deg.to_radians(),
+            range_sigma_m: p.range_sigma_m,
+            max_gap_m: p.max_gap_m,
+            min_points: p.min_points as usize,
+            attach_factor: p.attach_factor,
+            occluded_by_m: p.occluded_by_m,
         }
+    }
+}
+
+impl Default for SegmentConfig {
+    /// The default `[tracker.segment]`.
+    fn default() -> Self {
+        Self::from_params(&agv_shared::params::SegmentParams::default())
     }
 }
 
@@ -258,6 +266,17 @@ mod tests {
         let out = clusters(vec![(front, disc), (back, disc)]);
         assert!(!near(&out, front).truncated);
         assert!(near(&out, back).truncated);
+    }
+
+    #[test]
+    fn defaults_are_the_thesis_figures() {
+        let c = SegmentConfig::default();
+        assert_eq!(c.lambda_rad, 10f64.to_radians());
+        assert_eq!((c.range_sigma_m, c.max_gap_m), (0.01, 0.4));
+        assert_eq!(
+            (c.min_points, c.attach_factor, c.occluded_by_m),
+            (3, 2.0, 0.2)
+        );
     }
 
     #[test]

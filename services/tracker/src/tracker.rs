@@ -40,37 +40,31 @@ pub struct TrackerConfig {
 }
 
 impl Default for TrackerConfig {
+    /// The default `[tracker]` (and its `segment` and `kalman`).
     fn default() -> Self {
-        Self {
-            segment: SegmentConfig::default(),
-            kalman: KalmanConfig::default(),
-            gate: 9.21,
-            confirm_hits: 3,
-            confirm_window: 5,
-            delete_after_s: 3.0,
-            reacquire_m: 0.8,
-            max_object_extent_m: 1.2,
-            moving_speed_mps: 0.2,
-            classify_after_s: 0.5,
-            moving_distance_m: 0.4,
-            occlusion_margin_m: 0.5,
-            seen_through_scans: 2,
-        }
+        Self::from_params(&agv_shared::params::TrackerParams::default())
     }
 }
 
 impl TrackerConfig {
-    /// The configuration a parameter file's `[tracker]` section gives
-    /// (segmentation and filter noise keep the thesis' values).
+    /// The configuration a parameter file's `[tracker]` section gives,
+    /// `[tracker.segment]` and `[tracker.kalman]` included (the pose
+    /// tolerance is the node's).
     pub fn from_params(p: &agv_shared::params::TrackerParams) -> Self {
         Self {
+            segment: SegmentConfig::from_params(&p.segment),
+            kalman: KalmanConfig::from_params(&p.kalman),
             gate: p.gate,
             confirm_hits: p.confirm_hits,
             confirm_window: p.confirm_window,
             delete_after_s: p.delete_after_s,
+            reacquire_m: p.reacquire_m,
             max_object_extent_m: p.max_object_extent_m,
             moving_speed_mps: p.moving_speed_mps,
-            ..Self::default()
+            classify_after_s: p.classify_after_s,
+            moving_distance_m: p.moving_distance_m,
+            occlusion_margin_m: p.occlusion_margin_m,
+            seen_through_scans: p.seen_through_scans,
         }
     }
 }
@@ -353,12 +347,15 @@ mod tests {
     use agv_sim::scenario::Shape;
 
     #[test]
-    fn the_default_parameter_file_gives_the_default_configuration() {
-        let params = agv_shared::params::TrackerParams::default();
-        assert_eq!(
-            TrackerConfig::from_params(&params),
-            TrackerConfig::default()
-        );
+    fn defaults_are_the_thesis_figures() {
+        let c = TrackerConfig::default();
+        assert_eq!((c.gate, c.confirm_hits, c.confirm_window), (9.21, 3, 5));
+        assert_eq!((c.delete_after_s, c.reacquire_m), (3.0, 0.8));
+        assert_eq!((c.max_object_extent_m, c.moving_speed_mps), (1.2, 0.2));
+        assert_eq!((c.classify_after_s, c.moving_distance_m), (0.5, 0.4));
+        assert_eq!((c.occlusion_margin_m, c.seen_through_scans), (0.5, 2));
+        assert_eq!(c.segment.lambda_rad, 10f64.to_radians());
+        assert_eq!(c.kalman.accel_sigma, 0.5);
     }
 
     /// A 1081-beam scan ray-cast from a vehicle at the origin facing +x.

@@ -29,12 +29,16 @@ use crate::servo::{ServoWeights, WheelServo, design};
 use agv_shared::msg::{
     DriveCommand, DriveMode, MotorFeedback, NavPose, NavStatus, ScanFrame, StopReason, StopRequest,
 };
-use agv_shared::params::Params;
+use agv_shared::params::{Params, WheelsParams};
+
+/// Control period, ns (1 kHz): the process's timer, the simulation's step.
+pub const PERIOD_NS: u64 = 1_000_000;
 
 /// Loop settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopConfig {
-    /// Control period, s.
+    /// Control period, s ([`PERIOD_NS`]: the process' timer and the
+    /// simulation's step, not a parameter).
     pub period_s: f64,
     /// Motor feedback older than this is missing, ns.
     pub feedback_timeout_ns: u64,
@@ -42,6 +46,9 @@ pub struct LoopConfig {
     pub scan_timeout_ns: u64,
     /// Heading loop gain, (rad/s) per rad.
     pub heading_gain: f64,
+    /// The turn-rate reference goes from 0 to the vehicle's limit in this
+    /// long at the quickest, s.
+    pub turn_ramp_s: f64,
     /// Deceleration of an emergency stop, m/s^2.
     pub emergency_decel_mps2: f64,
     /// Whether the protective field is watched (off only for bench tests
@@ -52,22 +59,45 @@ pub struct LoopConfig {
     pub max_command_validity_ns: u64,
     /// Servo weights.
     pub weights: ServoWeights,
+    /// The protective field: added ahead of the stopping distance, m ...
+    pub field_margin_m: f64,
+    /// ... and on each side of the footprint, m.
+    pub field_side_margin_m: f64,
+    /// Returns inside the field needed to trigger it.
+    pub field_min_points: usize,
+    /// Pose fusion noise.
+    pub fusion: FusionConfig,
+}
+
+impl LoopConfig {
+    /// The settings a parameter file's `[wheels]` gives (`servo`, `field`
+    /// and `fusion` included). The protective field is always watched:
+    /// only `agv run wheels --no-protective-field` turns it off, never a
+    /// file.
+    pub fn from_params(p: &WheelsParams) -> Self {
+        let ns = |ms: u64| ms.saturating_mul(1_000_000);
+        Self {
+            period_s: PERIOD_NS as f64 / 1e9,
+            feedback_timeout_ns: ns(p.feedback_timeout_ms),
+            scan_timeout_ns: ns(p.scan_timeout_ms),
+            heading_gain: p.heading_gain_per_s,
+            turn_ramp_s: p.turn_ramp_s,
+            emergency_decel_mps2: p.emergency_decel_mps2,
+            protective_field: true,
+            max_command_validity_ns: ns(p.max_command_validity_ms),
+            weights: ServoWeights::from_params(&p.servo),
+            field_margin_m: p.field.margin_m,
+            field_side_margin_m: p.field.side_margin_m,
+            field_min_points: p.field.min_points as usize,
+            fusion: FusionConfig::from_params(&p.fusion),
+        }
+    }
 }
 
 impl Default for LoopConfig {
+    /// The default `[wheels]`.
     fn default() -> Self {
-        Self {
-            period_s: 1e-3,
-            feedback_timeout_ns: 20_000_000,
-            // Two LMS-151 periods at 25 Hz plus slack.
-            scan_timeout_ns: 200_000_000,
-            heading_gain: 1.5,
-            emergency_decel_mps2: 1.5,
-            protective_field: true,
-            // The planner's commands are valid 0.3 s; a jog tool's 0.1 s.
-            max_command_validity_ns: 500_000_000,
-            weights: ServoWeights::default(),
-        }
+        Self::from_params(&WheelsParams::default())
     }
 }
 
@@ -157,13 +187,13 @@ impl WheelController {
             field: FieldConfig {
                 front_m: v.footprint_length_m / 2.0,
                 half_width_m: v.footprint_width_m / 2.0,
-                margin_m: 0.3,
-                side_margin_m: 0.1,
+                margin_m: config.field_margin_m,
+                side_margin_m: config.field_side_margin_m,
                 decel_mps2: v.stop_decel_mps2,
-                min_points: 2,
+                min_points: config.field_min_points,
             },
             servo: DriveServo::new(kinematics, servo),
-            fusion: PoseFusion::new(FusionConfig::default()),
+            fusion: PoseFusion::new(config.fusion),
             v_ref: 0.0,
             omega_ref: 0.0,
             last_nav_seq: None,
@@ -196,7 +226,8 @@ impl WheelController {
 
     /// Sets the pose (e.g. the scenario's start) before the first fix.
     pub fn set_pose(&mut self, now_ns: u64, x: f64, y: f64, heading: f64) {
-        self.fusion.reset(now_ns, x, y, heading, 0.05);
+        self.fusion
+            .reset(now_ns, x, y, heading, self.config.fusion.start_sigma_m);
     }
 
     /// One control cycle at `now_ns`.
@@ -284,8 +315,8 @@ impl WheelController {
             decel
         } * dt;
         let v_next = rate_limit(self.v_ref, v_target, v_step);
-        // Turn rate changes over about half a second at most.
-        let omega_step = 2.0 * vehicle.max_turn_rate_radps * dt;
+        // Turn rate changes from 0 to the limit over `turn_ramp_s` at most.
+        let omega_step = vehicle.max_turn_rate_radps / self.config.turn_ramp_s * dt;
         let omega_next = rate_limit(self.omega_ref, omega_target, omega_step);
         let reference = TwistReference {
             v: v_next,

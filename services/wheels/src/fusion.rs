@@ -33,20 +33,32 @@ pub struct FusionConfig {
     pub relocalise_after: u32,
     /// How close consecutive outlier fixes must be to count as agreeing, m.
     pub relocalise_agree_m: f64,
+    /// Position 1-sigma of a start pose set before the first fix, m.
+    pub start_sigma_m: f64,
+}
+
+impl FusionConfig {
+    /// The noise a parameter file's `[wheels.fusion]` gives.
+    pub fn from_params(p: &agv_shared::params::FusionParams) -> Self {
+        Self {
+            odo_sigma_m_per_m: p.odo_sigma_m_per_m,
+            // A ratio: the same in degrees and radians.
+            odo_sigma_rad_per_rad: p.odo_sigma_deg_per_deg,
+            odo_sigma_rad_per_m: p.odo_sigma_deg_per_m.to_radians(),
+            nav_position_sigma_m: p.nav_position_sigma_m,
+            nav_heading_sigma_rad: p.nav_heading_sigma_deg.to_radians(),
+            gate: p.gate,
+            relocalise_after: p.relocalise_after,
+            relocalise_agree_m: p.relocalise_agree_m,
+            start_sigma_m: p.start_sigma_m,
+        }
+    }
 }
 
 impl Default for FusionConfig {
+    /// The default `[wheels.fusion]`.
     fn default() -> Self {
-        Self {
-            odo_sigma_m_per_m: 0.02,
-            odo_sigma_rad_per_rad: 0.02,
-            odo_sigma_rad_per_m: 0.01,
-            nav_position_sigma_m: 0.01,
-            nav_heading_sigma_rad: 0.1f64.to_radians(),
-            gate: 16.27,
-            relocalise_after: 5,
-            relocalise_agree_m: 0.5,
-        }
+        Self::from_params(&agv_shared::params::FusionParams::default())
     }
 }
 
@@ -269,6 +281,17 @@ mod tests {
 
     /// Drive straight along +x at 0.25 m/s with odometry that over-reads
     /// by 2 %, with late NAV fixes of the true pose.
+    #[test]
+    fn defaults_are_the_figures_tuned_for_the_nav200() {
+        let c = FusionConfig::default();
+        assert_eq!((c.odo_sigma_m_per_m, c.odo_sigma_rad_per_rad), (0.02, 0.02));
+        assert_eq!(c.odo_sigma_rad_per_m, 0.01, "0.01 rad/m through degrees");
+        assert_eq!(c.nav_position_sigma_m, 0.01);
+        assert_eq!(c.nav_heading_sigma_rad, 0.1f64.to_radians());
+        assert_eq!((c.gate, c.relocalise_after), (16.27, 5));
+        assert_eq!((c.relocalise_agree_m, c.start_sigma_m), (0.5, 0.05));
+    }
+
     #[test]
     fn late_fixes_pull_drifting_odometry_back_to_the_truth() {
         let mut sut = PoseFusion::new(FusionConfig::default());

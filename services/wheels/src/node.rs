@@ -12,8 +12,7 @@ use agv_shared::msg::{
     PoseStatus, ScanFrame, StopReason, StopRequest, WheelState,
 };
 
-/// Control period, ns (1 kHz).
-pub const PERIOD_NS: u64 = 1_000_000;
+pub use crate::controller::PERIOD_NS;
 /// The wheel state and the fused pose every this many cycles (100 Hz).
 pub const PUBLISH_EVERY: u64 = 10;
 /// A motor command is valid this long: a drive goes to 0 V after it.

@@ -27,14 +27,21 @@ pub struct ServoWeights {
     pub r_voltage: f64,
 }
 
-impl Default for ServoWeights {
-    /// q/r = 100: 80 ms rise, no overshoot (docs/algorithms.md#discrete-lqi); plenty for
-    /// a 2 s acceleration ramp with the feedforward doing most of the work.
-    fn default() -> Self {
+impl ServoWeights {
+    /// The weights a parameter file's `[wheels.servo]` gives.
+    pub fn from_params(p: &agv_shared::params::ServoParams) -> Self {
         Self {
-            q_integral: 100.0,
-            r_voltage: 1.0,
+            q_integral: p.q_integral,
+            r_voltage: p.r_voltage,
         }
+    }
+}
+
+impl Default for ServoWeights {
+    /// The default `[wheels.servo]`: q/r = 100, 80 ms rise, no overshoot
+    /// (docs/algorithms.md#discrete-lqi).
+    fn default() -> Self {
+        Self::from_params(&agv_shared::params::ServoParams::default())
     }
 }
 

@@ -3,11 +3,28 @@
 //! strictly (unknown keys are errors, so a misspelt key is never silently
 //! ignored), then [`Params::validate`] checks each value, so every error names
 //! the file, the key and the reason.
-mod services;
+//!
+//! The services' sections ([`lms151`], [`tracker`], [`planner`], [`wheels`],
+//! [`nav200`]) are what a vehicle's integrator tunes per service. Each
+//! service turns its section into its own configuration
+//! (`TrackerConfig::from_params`, ...) and its `Default` is that of the
+//! default section: the defaults here are the only ones, so a process,
+//! `agv sim` and `agv replay` given the same file configure a service the
+//! same.
+mod check;
+mod lms151;
+mod nav200;
+mod planner;
+mod tracker;
+mod wheels;
 
+pub use lms151::Lms151Params;
+pub use nav200::Nav200Params;
+pub use planner::{BugParams, PlannerParams, PolicyParams};
 use serde::{Deserialize, Serialize};
-pub use services::{Lms151Params, PlannerParams, TrackerParams};
 use std::path::{Path, PathBuf};
+pub use tracker::{KalmanParams, SegmentParams, TrackerParams};
+pub use wheels::{FieldParams, FusionParams, ServoParams, WheelsParams};
 
 /// A parameter file that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -148,6 +165,10 @@ pub struct Params {
     pub tracker: TrackerParams,
     /// The planner.
     pub planner: PlannerParams,
+    /// The wheel loop.
+    pub wheels: WheelsParams,
+    /// The NAV-200 driver.
+    pub nav200: Nav200Params,
 }
 
 impl Params {
@@ -222,11 +243,27 @@ impl Params {
                 return Err(fail(key, format!("must be a positive number, got {value}")));
             }
         }
-        for (key, value, low, high) in services::ranges(&self.lms151, &self.tracker, &self.planner)
-        {
+        let ranges = [
+            self.lms151.ranges(),
+            self.tracker.ranges(),
+            self.planner.ranges(),
+            self.wheels.ranges(),
+            self.nav200.ranges(),
+        ];
+        for (key, value, low, high) in ranges.into_iter().flatten() {
             if !(low..=high).contains(&value) {
                 return Err(fail(key, format!("must be in {low}..={high}, got {value}")));
             }
+        }
+        let p = &self.planner;
+        if p.heading_stop_deg <= p.heading_full_deg {
+            return Err(fail(
+                "planner.heading_stop_deg",
+                format!(
+                    "{} deg must exceed planner.heading_full_deg ({} deg)",
+                    p.heading_stop_deg, p.heading_full_deg
+                ),
+            ));
         }
         if ![25, 50].contains(&self.lms151.frequency_hz) {
             return Err(fail(
@@ -379,6 +416,48 @@ mod tests {
         assert_eq!(e.key, "lms151.frequency_hz");
         let e = parse("[tracker]\nconfirm_hits = 4\nconfirm_window = 3\n").expect_err("window");
         assert_eq!(e.key, "tracker.confirm_window");
+    }
+
+    #[test]
+    fn nested_sections_are_checked_by_dotted_key() {
+        let p =
+            parse("[planner.bug]\nh_patience = 7\n[wheels.fusion]\ngate = 20.0\n").expect("valid");
+        assert_eq!((p.planner.bug.h_patience, p.wheels.fusion.gate), (7, 20.0));
+        assert_eq!(p.planner.policy, PolicyParams::default());
+        let e = parse("[planner.bug]\nh_patience = 0\n").expect_err("count");
+        assert_eq!(e.key, "planner.bug.h_patience");
+        let e = parse("[tracker.segment]\nlambda_deg = nan\n").expect_err("nan");
+        assert_eq!(e.key, "tracker.segment.lambda_deg");
+        let e = parse("[tracker.kalman]\nmeasurement_sigma_m = -0.1\n").expect_err("negative");
+        assert_eq!(e.key, "tracker.kalman.measurement_sigma_m");
+        let e = parse("[wheels.servo]\nq_integral = 0.0\n").expect_err("zero weight");
+        assert_eq!(e.key, "wheels.servo.q_integral");
+        let e = parse("[nav200]\nsliding_mean = 0\n").expect_err("no mean");
+        assert_eq!(e.key, "nav200.sliding_mean");
+        let e = parse("[nav200]\nbackoff_min_ms = 500\nbackoff_max_ms = 100\n")
+            .expect_err("max below min");
+        assert_eq!(e.key, "nav200.backoff_max_ms");
+        let e = parse("[planner.policy]\nstep_s = 20.0\n").expect_err("step past horizon");
+        assert_eq!(e.key, "planner.policy.step_s");
+        let e = parse("[planner.bug]\nlost_m = 1.0\n").expect_err("lost inside the wall distance");
+        assert_eq!(e.key, "planner.bug.lost_m");
+        let e = parse("[planner.policy]\noffsets_deg = [10, 20, 30, 25, 60, 80, 110, 135]\n")
+            .expect_err("not smallest first");
+        assert_eq!(e.key, "planner.policy.offsets_deg[3]");
+        let e = parse("[planner]\nheading_full_deg = 75.0\n").expect_err("no turn band");
+        assert_eq!(e.key, "planner.heading_stop_deg");
+        let e = parse("[tracker]\nconfirm_window = 32\n").expect_err("u32 history");
+        assert_eq!(e.key, "tracker.confirm_window");
+        let e = parse("[wheels.fusion]\ngate_m = 1.0\n").expect_err("typo");
+        assert_eq!(e.key, "wheels.fusion.gate_m");
+    }
+
+    #[test]
+    fn every_section_written_out_reads_back_the_same() {
+        // `agv launch` hands the services the run's parameters this way.
+        let text = toml::to_string(&Params::default()).expect("serialise");
+        assert_eq!(parse(&text), Ok(Params::default()));
+        assert!(text.contains("[planner.policy]"), "{text}");
     }
 
     #[test]

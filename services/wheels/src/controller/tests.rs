@@ -126,6 +126,24 @@ fn planner(until_ns: u64) -> impl FnMut(u64) -> Option<DriveCommand> {
 }
 
 #[test]
+fn loop_defaults_are_the_figures_the_loop_was_tuned_with() {
+    let c = LoopConfig::default();
+    assert_eq!(c.period_s, 1e-3);
+    assert_eq!(
+        (c.feedback_timeout_ns, c.scan_timeout_ns),
+        (20 * MS, 200 * MS)
+    );
+    assert_eq!((c.heading_gain, c.turn_ramp_s), (1.5, 0.5));
+    assert_eq!(c.emergency_decel_mps2, 1.5);
+    assert!(c.protective_field);
+    assert_eq!(c.max_command_validity_ns, 500 * MS);
+    assert_eq!((c.weights.q_integral, c.weights.r_voltage), (100.0, 1.0));
+    assert_eq!((c.field_margin_m, c.field_side_margin_m), (0.3, 0.1));
+    assert_eq!(c.field_min_points, 2);
+    assert_eq!(c.fusion, FusionConfig::default());
+}
+
+#[test]
 fn fresh_commands_drive_and_stale_ones_stop_the_vehicle() {
     let mut rig = Rig::new();
     let out = rig.run(4000, &mut planner(10_000 * MS), None, true);

@@ -80,6 +80,12 @@ fn same_command(a: &DriveCommand, b: &DriveCommand) -> bool {
         && a.mode == b.mode
         && a.mission == b.mission
         && a.valid_until_ns == b.valid_until_ns
+        // ... and decided on the same inputs.
+        && a.inputs == b.inputs
+        && a.source_stamp_ns == b.source_stamp_ns
+        && a.pose_stamp_ns == b.pose_stamp_ns
+        && a.tracks_stamp_ns == b.tracks_stamp_ns
+        && a.goal_stamp_ns == b.goal_stamp_ns
 }
 
 fn describe(c: &DriveCommand) -> String {

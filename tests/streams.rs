@@ -9,7 +9,7 @@ use agv::record::file::Recording;
 use agv::reference::bus::Tap;
 use agv_shared::msg::{
     CommandOrigin, DriveCommand, FusedPose, NavPose, NavStatus, PoseStatus, Sample, ScanFrame,
-    TrackList,
+    TrackList, inputs,
 };
 use agv_shared::params::Params;
 use agv_shared::topics::Topic;
@@ -234,8 +234,8 @@ pub fn compare(file: &Path, scenario: &Path) {
             .all(|c| validity(c) == validity(&ps[0])),
         "command validity differs"
     );
-    let full =
-        |cs: &[DriveCommand]| fraction(cs, |c| c.inputs == ps.last().map_or(0, |p| p.inputs));
+    let all = inputs::SCAN | inputs::POSE | inputs::TRACKS;
+    let full = |cs: &[DriveCommand]| fraction(cs, |c| c.inputs & all == all);
     eprintln!(
         "commands naming all their inputs: launched {:.3}, simulated {:.3}",
         full(&pl),

@@ -190,9 +190,10 @@ pub struct WheelsArgs {
     #[arg(long)]
     pub no_protective_field: bool,
     /// A drive command stays valid at most this long after it arrived,
-    /// whatever its own valid-until says (10ms to 2s).
-    #[arg(long, default_value = "500ms", value_parser = command_validity_cap)]
-    pub max_command_validity: Duration,
+    /// whatever its own valid-until says (10ms to 2s) [default: the
+    /// parameters' `wheels.max_command_validity_ms`, 500].
+    #[arg(long, value_parser = command_validity_cap)]
+    pub max_command_validity: Option<Duration>,
     /// Run even when SCHED_FIFO, mlockall, the CPU pinning or the
     /// cpu_dma_latency hold cannot be had (simulation, development); by
     /// default that is an error (exit 2).

@@ -117,7 +117,7 @@ pub struct Nav {
 impl Nav {
     /// As `agv run world` serves it (noise from the scenario's seed + 1),
     /// put into positioning mode as `agv run nav200` does.
-    pub fn new(scenario: &Scenario) -> Self {
+    pub fn new(scenario: &Scenario, params: &Params) -> Self {
         let reflectors: Vec<(f64, f64)> =
             scenario.reflectors.iter().map(|r| (r[0], r[1])).collect();
         let mut device = NavDevice::new(
@@ -130,7 +130,7 @@ impl Nav {
             scenario.start[1],
             scenario.start_heading_rad,
         );
-        let mean = agv_nav200::driver::DriverConfig::new(Default::default()).sliding_mean;
+        let mean = params.nav200.sliding_mean;
         for request in [Request::Standby, Request::PositioningMean(mean)] {
             let _ = device.respond(&request.frame(), start);
         }

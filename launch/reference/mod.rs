@@ -109,7 +109,7 @@ impl Vehicle {
             )),
             planner: Box::new(PlannerNode::new(config, Some(goal))),
             lms: devices::Lms::new(scenario, params),
-            nav: devices::Nav::new(scenario),
+            nav: devices::Nav::new(scenario, params),
         })
     }
 }

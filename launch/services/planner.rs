@@ -67,15 +67,10 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
                 return ControlFlow::Continue(());
             }
             last_cycle = Instant::now();
-            // Scans and poses before the track list: its pair is then here.
-            let inputs = [
-                scans.drain(|s| node.on_scan(s)),
-                poses.drain(|p| node.on_pose(p)),
-                goals.drain(|g| {
-                    let _ = node.on_goal(g);
-                }),
-            ];
-            errors += inputs.iter().filter(|r| r.is_err()).count() as u64;
+            // The track lists first, then scans and poses: a list's scan and
+            // pose were published before it, so its pair is here once they
+            // are drained (the other way round, a list published in
+            // between would name a scan not yet read, and hold a cycle).
             match wake {
                 Wake::Data(_) => {
                     if let Err(e) = tracks.drain(|t| node.on_tracks(t)) {
@@ -86,6 +81,14 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
                 Wake::Missed(_) => errors += 1,
                 Wake::Tick | Wake::PublisherGone(_) => {}
             }
+            let inputs = [
+                scans.drain(|s| node.on_scan(s)),
+                poses.drain(|p| node.on_pose(p)),
+                goals.drain(|g| {
+                    let _ = node.on_goal(g);
+                }),
+            ];
+            errors += inputs.iter().filter(|r| r.is_err()).count() as u64;
             let now = ctx.clock.now();
             let cycle = node.tick(now.ns());
             if last_mission != Some(cycle.decision.mission) {

@@ -43,10 +43,13 @@ struct Ports {
 /// Runs the loop until SIGINT/SIGTERM.
 pub fn run(common: &Common, args: &WheelsArgs) -> Outcome {
     let params = crate::params::load(args.params.as_deref())?;
+    let from_file = LoopConfig::from_params(&params.wheels);
     let config = LoopConfig {
         protective_field: !args.no_protective_field,
-        max_command_validity_ns: args.max_command_validity.as_nanos() as u64,
-        ..LoopConfig::from_params(&params.wheels)
+        max_command_validity_ns: args
+            .max_command_validity
+            .map_or(from_file.max_command_validity_ns, |d| d.as_nanos() as u64),
+        ..from_file
     };
     let mut node = WheelsNode::new(WheelController::new(&params, config).map_err(exit::config)?);
     // Lock-step in simulation: the loop sleeps until the plant's next tick.

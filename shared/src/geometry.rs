@@ -17,12 +17,14 @@ pub struct Pose {
 /// Wraps an angle to [-pi, pi): `(a + pi) mod 2 pi - pi`, so pi itself
 /// maps to -pi. (`agv_wheels::kinematics::wrap_angle` wraps to (-pi, pi]
 /// and rounds differently; it is kept separate.)
+#[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     let w = (a + core::f64::consts::PI).rem_euclid(core::f64::consts::TAU);
     w - core::f64::consts::PI
 }
 
 /// Euclidean distance between two points.
+#[inline]
 pub fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }

@@ -13,6 +13,12 @@ use crate::scandata::ScanData;
 /// How fast the offset may grow, ns per second of device time (100 ppm:
 /// above a crystal's drift, far below a delivery's jitter).
 const DRIFT_NS_PER_S: i128 = 100_000;
+/// Telegrams this much later than the offset says ...
+const LATE_NS: i128 = 100_000_000;
+/// ... this many times in a row (1 s of scans): not a delay any more, the
+/// mapping is wrong (a device that restarted within its first seconds, a
+/// device swapped at the same address), so it is taken up afresh.
+const LATE_STREAK: u32 = 25;
 /// A device clock that jumps back, or ahead by more than this, restarted
 /// (a power cycle, or the u32 microseconds wrapping after ~71 minutes
 /// while the driver was away), us.
@@ -27,6 +33,8 @@ pub struct DeviceClock {
     last_raw: u32,
     /// host ns - device ns.
     offset_ns: Option<i128>,
+    /// Telegrams in a row later than [`LATE_NS`].
+    late: u32,
 }
 
 impl DeviceClock {
@@ -42,7 +50,18 @@ impl DeviceClock {
         let offset = match (self.offset_ns, self.last_us) {
             (Some(offset), Some(last_us)) => {
                 let since_us = i128::from(sent_us.saturating_sub(last_us));
-                (offset + DRIFT_NS_PER_S * since_us / 1_000_000).min(seen)
+                let allowed = offset + DRIFT_NS_PER_S * since_us / 1_000_000;
+                self.late = if seen > allowed + LATE_NS {
+                    self.late + 1
+                } else {
+                    0
+                };
+                if self.late >= LATE_STREAK {
+                    self.late = 0;
+                    seen
+                } else {
+                    allowed.min(seen)
+                }
             }
             _ => seen,
         };
@@ -115,6 +134,32 @@ mod tests {
         // Power cycle: the device counts from 0 again.
         let stamp = clock.first_beam_ns(&telegram(0, 30_000), 2_000_000_000);
         assert_eq!(stamp, 2_000_000_000 - 30_000_000);
+    }
+
+    #[test]
+    fn a_device_restarted_within_its_first_seconds_is_taken_up_after_a_second_of_scans() {
+        let mut clock = DeviceClock::default();
+        // Device at 5 s of its clock; host at 100 s.
+        let _ = clock.first_beam_ns(&telegram(4_970_000, 5_000_000), 100_000_000_000);
+        // Power cycle: 20 s later (host) it is back, its clock at 8 s, a
+        // step of 3 s the unwrap takes for time passing.
+        let mut stamps = Vec::new();
+        for k in 0..30u32 {
+            let sent = 8_000_000 + k * 40_000;
+            let host = 120_000_000_000 + u64::from(k) * 40_000_000;
+            stamps.push((
+                host,
+                clock.first_beam_ns(&telegram(sent - 30_000, sent), host),
+            ));
+        }
+        // At first stamped seconds early, then taken up: on time again.
+        assert!(stamps[0].1 + 1_000_000_000 < stamps[0].0);
+        let (host, stamp) = stamps[29];
+        assert!(
+            host - stamp <= 31_000_000,
+            "{} ms early",
+            (host - stamp) / 1_000_000
+        );
     }
 
     #[test]

@@ -333,3 +333,22 @@ fn node_commands_are_valid_for_the_configured_time_and_the_last_is_an_explicit_s
         (CommandOrigin::Stop, 2 * S + 200_000_000)
     );
 }
+
+#[test]
+fn a_track_list_older_than_the_scans_kept_holds_rather_than_pairing_wrongly() {
+    let mut n = node();
+    let (old, pose) = (empty_scan(1, S), pose_at(S));
+    n.on_scan(&old);
+    n.on_pose(&pose);
+    // Eight newer scans push the old one out of the ring.
+    for k in 2..10u64 {
+        n.on_scan(&empty_scan(k, S + k * 40_000_000));
+    }
+    n.on_tracks(&tracks_of(&old, &pose));
+    assert_eq!(n.tick(S + 50_000_000).decision.hold, Some(Hold::Scan));
+    // The newest eight are all still there.
+    let newest = empty_scan(9, S + 9 * 40_000_000);
+    n.on_pose(&pose_at(S + 9 * 40_000_000));
+    n.on_tracks(&tracks_of(&newest, &pose_at(S + 9 * 40_000_000)));
+    assert_eq!(n.tick(S + 9 * 40_000_000).decision.hold, None);
+}

@@ -29,6 +29,8 @@ const LONG: usize = 10_000;
 
 /// The command line: every numeric argument, usage errors, topics, domains.
 mod cli;
+/// The command line's numeric arguments and their bad values.
+mod cli_values;
 /// Launch-file keys.
 mod launch_file;
 /// Deterministic random inputs into the pure parsers.

@@ -95,13 +95,18 @@ pub fn check(spec: &LaunchSpec, file: &Path, domain: &str) -> Result<(), LaunchE
 mod tests {
     use super::*;
 
+    /// `text` checked as a launch file, from a directory of its own that
+    /// is removed again (tests run in parallel: none shares one).
     fn spec(text: &str) -> Result<(), LaunchError> {
-        let dir = std::env::temp_dir().join(format!("agv-launchcheck-{}", std::process::id()));
+        static CALLS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("agv-launchcheck-{}-{call}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("temp dir");
-        let file = dir.join(format!("{}.toml", text.len()));
+        let file = dir.join("launch.toml");
         std::fs::write(&file, text).expect("write");
         let loaded = LaunchSpec::load(&file);
-        let _ = std::fs::remove_file(&file);
+        let _ = std::fs::remove_dir_all(&dir);
         check(&loaded?, Path::new("t.toml"), "t")
     }
 

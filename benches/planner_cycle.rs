@@ -112,6 +112,7 @@ fn planner_cycle(c: &mut Criterion) {
             pose: Some(&pose),
             tracks: Some(&list),
             goal: Some(&goal),
+            leg: Default::default(),
         };
         let first = sut.step(&inputs, NOW);
         assert!(first.hold.is_none(), "the cycle runs: {first:?}");

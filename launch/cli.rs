@@ -2,11 +2,11 @@
 //! options of every command and the value parsers are in [`crate::args`],
 //! re-exported here.
 pub use crate::args::{
-    CleanArgs, ClockKind, Common, DriveArgs, DriveModeArg, EchoArgs, GoalArgs, HzArgs, LaunchArgs,
-    Lms151Args, Lms151EmulatorArgs, MAX_DURATION_S, Nav200Args, Nav200EmulatorArgs, PlannerArgs,
-    PlantArgs, ProfileArgs, ScanPatternArgs, SimArgs, SimClockArgs, StatusArgs, StopArgs,
-    TOPICS_HELP, TopicsArgs, TrackerArgs, WheelsArgs, WorldArgs, bounded_duration, duration_in,
-    number_in, parse_duration,
+    CleanArgs, ClockKind, Common, DriveArgs, DriveModeArg, EchoArgs, FleetArgs, GoalArgs, HzArgs,
+    LaunchArgs, Lms151Args, Lms151EmulatorArgs, MAX_DURATION_S, Nav200Args, Nav200EmulatorArgs,
+    PlannerArgs, PlantArgs, ProfileArgs, ScanPatternArgs, SimArgs, SimClockArgs, StatusArgs,
+    StopArgs, TOPICS_HELP, TopicsArgs, TrackerArgs, WheelsArgs, WorldArgs, bounded_duration,
+    duration_in, number_in, parse_duration,
 };
 pub use crate::supervisor::launchfile::{MAX_TIME_SCALE, MIN_TIME_SCALE};
 use clap::{Parser, Subcommand};
@@ -118,6 +118,9 @@ pub enum RunService {
     /// The planner: tangent bug round static geometry, the moving-obstacle
     /// policy for tracked people, goal and arrival; publishes drive commands.
     Planner(PlannerArgs),
+    /// The fleet service: VDA 5050 2.1.0 over MQTT to a master control;
+    /// orders become the planner's routes, the vehicle's state goes back.
+    Fleet(FleetArgs),
     /// The simulated world of a scenario: it moves the obstacles on the
     /// run's clock and serves an LMS-151 (TCP) and a NAV-200 (pty) that see
     /// it from the plant's true pose.

@@ -1,7 +1,7 @@
 //! `agv`: parse, dispatch, map the outcome to an exit code (see `exit.rs`).
 use agv::cli::{Cli, Command, RunService};
 use agv::exit::Failure;
-use agv::services::{drive, lms151, nav200, planner, tracker, wheels};
+use agv::services::{drive, fleet, lms151, nav200, planner, tracker, wheels};
 use agv::sim::{lms151_emulator, nav200_emulator, plant, scan_pattern, sim_clock, world};
 use agv::{profile, tools};
 use clap::Parser;
@@ -40,6 +40,7 @@ fn main() -> ExitCode {
             RunService::World(args) => world::run(&cli.common, &args),
             RunService::Tracker(args) => tracker::run(&cli.common, &args),
             RunService::Planner(args) => planner::run(&cli.common, &args),
+            RunService::Fleet(args) => fleet::run(&cli.common, &args),
             RunService::Nav200Emulator(args) => nav200_emulator::run(&cli.common, &args),
         },
         Command::Topics(args) => tools::topics::run(&cli.common, &args),

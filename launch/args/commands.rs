@@ -5,8 +5,8 @@ use clap::{Args, ValueEnum};
 use std::time::Duration;
 
 /// Topics, for the help texts (a test keeps this in step with the registry).
-pub const TOPICS_HELP: &str = "Topics: scan/front, pose/nav, pose/fused, pose/true, tracks, goal, drive/command, \
-wheels/state, motor/command, motor/feedback, heartbeat, launcher/state, safety/stop, clock";
+pub const TOPICS_HELP: &str = "Topics: scan/front, pose/nav, pose/fused, pose/true, tracks, goal, route, route/progress, \
+drive/command, wheels/state, motor/command, motor/feedback, heartbeat, launcher/state, safety/stop, clock";
 
 /// `agv sim`.
 #[derive(Debug, Clone, Args)]
@@ -100,6 +100,22 @@ pub struct LaunchArgs {
     /// service; open it in Foxglove, or `agv replay` it).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<std::path::PathBuf>,
+    /// The master control's MQTT broker, mqtt://HOST:PORT or
+    /// mqtts://HOST:PORT: adds the fleet service (VDA 5050 2.1.0), and the
+    /// vehicle takes its work from the master control alone (the
+    /// scenario's goal is not driven to; the run lasts until SIGINT or
+    /// SIGTERM, and the report still judges it).
+    #[arg(long, value_name = "URL", requires_all = ["manufacturer", "serial_number"])]
+    pub broker: Option<String>,
+    /// The vehicle's manufacturer, as the master control addresses it.
+    #[arg(long, requires = "broker")]
+    pub manufacturer: Option<String>,
+    /// The vehicle's serial number (A-Z a-z 0-9 _ . : -).
+    #[arg(long, requires = "broker")]
+    pub serial_number: Option<String>,
+    /// The topics' first level.
+    #[arg(long, default_value = "uagv", requires = "broker")]
+    pub interface_name: String,
 }
 
 /// `agv drive`.

@@ -13,8 +13,8 @@ pub use commands::{
 };
 pub use parse::{MAX_DURATION_S, bounded_duration, duration_in, number_in, parse_duration};
 pub use run::{
-    Lms151Args, Lms151EmulatorArgs, Nav200Args, Nav200EmulatorArgs, PlannerArgs, PlantArgs,
-    ScanPatternArgs, SimClockArgs, TrackerArgs, WheelsArgs, WorldArgs,
+    FleetArgs, Lms151Args, Lms151EmulatorArgs, Nav200Args, Nav200EmulatorArgs, PlannerArgs,
+    PlantArgs, ScanPatternArgs, SimClockArgs, TrackerArgs, WheelsArgs, WorldArgs,
 };
 
 use clap::{Args, ValueEnum};

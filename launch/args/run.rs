@@ -24,6 +24,47 @@ pub struct PlannerArgs {
     /// Vehicle parameters (TOML); default: the thesis vehicle.
     #[arg(long, value_name = "FILE")]
     pub params: Option<std::path::PathBuf>,
+    /// The work comes from the fleet service (VDA 5050 orders as routes):
+    /// no goal of the scenario's or --goal's is driven to.
+    #[arg(long, value_name = "BOOL", default_value_t = false, action = clap::ArgAction::Set, conflicts_with = "goal")]
+    pub fleet: bool,
+}
+
+/// `agv run fleet`.
+#[derive(Debug, Clone, Args)]
+#[command(
+    after_help = "Secrets are read from files, never from the command line: --tls-ca, --tls-cert/--tls-key, --credentials (TOML: username = \"...\", password = \"...\")."
+)]
+pub struct FleetArgs {
+    /// The master control's broker: mqtt://HOST:PORT (plain, for a broker
+    /// on the vehicle's own loopback) or mqtts://HOST:PORT (TLS).
+    #[arg(long, value_name = "URL")]
+    pub broker: String,
+    /// The vehicle's manufacturer (the topics' third level).
+    #[arg(long)]
+    pub manufacturer: String,
+    /// The vehicle's serial number (A-Z a-z 0-9 _ . : -).
+    #[arg(long)]
+    pub serial_number: String,
+    /// The topics' first level.
+    #[arg(long, default_value = "uagv")]
+    pub interface_name: String,
+    /// Vehicle parameters (TOML; geometry and speeds for the factsheet,
+    /// the planner's goal tolerance for nodes without a deviation).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
+    /// PEM file: the CA that signed the broker's certificate (mqtts://).
+    #[arg(long, value_name = "FILE")]
+    pub tls_ca: Option<std::path::PathBuf>,
+    /// PEM file: this vehicle's client certificate (with --tls-key).
+    #[arg(long, value_name = "FILE", requires = "tls_key")]
+    pub tls_cert: Option<std::path::PathBuf>,
+    /// PEM file: the client certificate's private key.
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    pub tls_key: Option<std::path::PathBuf>,
+    /// TOML file with `username` and `password` for the broker.
+    #[arg(long, value_name = "FILE")]
+    pub credentials: Option<std::path::PathBuf>,
 }
 
 /// `agv run tracker`.

@@ -4,7 +4,9 @@
 //! it still decides every 20 ms: a stop, because a stale source means stop.
 //!
 //! The goal: the newest on the `goal` topic (`agv goal X Y`), else
-//! `--goal X,Y`, else the scenario's (`--scenario`).
+//! `--goal X,Y`, else the scenario's (`--scenario`); once the fleet
+//! service has sent a route (`route`), routes alone decide, and the
+//! progress along it goes out on `route/progress` every cycle.
 use crate::args::{Common, PlannerArgs};
 use crate::context::Context;
 use crate::exit::{self, Failure, Outcome};
@@ -31,6 +33,7 @@ pub fn configure(args: &PlannerArgs) -> Result<(PlannerConfig, Option<Goal>), Fa
     let fallback_goal = args
         .goal
         .or(scenario.as_ref().map(|s| (s.goal[0], s.goal[1])))
+        .filter(|_| !args.fleet)
         .map(|(x, y)| Goal {
             x_m: x,
             y_m: y,
@@ -49,6 +52,8 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
     let scans = Subscriber::polling(&ctx.node, &topics::SCAN_FRONT).map_err(exit::runtime)?;
     let poses = Subscriber::polling(&ctx.node, &topics::POSE_FUSED).map_err(exit::runtime)?;
     let goals = Subscriber::polling(&ctx.node, &topics::GOAL).map_err(exit::runtime)?;
+    let routes = Subscriber::polling(&ctx.node, &topics::ROUTE).map_err(exit::runtime)?;
+    let mut progress = Publisher::new(&ctx.node, &topics::ROUTE_PROGRESS).map_err(exit::runtime)?;
     let mut commands = Publisher::new(&ctx.node, &topics::DRIVE_COMMAND).map_err(exit::runtime)?;
     let mut heartbeat = HeartbeatSender::new(&ctx.node, "planner").map_err(exit::runtime)?;
     let (mut cycles, mut errors) = (0u64, 0u64);
@@ -87,6 +92,11 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
                 goals.drain(|g| {
                     let _ = node.on_goal(g);
                 }),
+                routes.drain(|r| {
+                    if let Err(e) = node.on_route(r) {
+                        tracing::warn!(error = %e, "route refused");
+                    }
+                }),
             ];
             errors += inputs.iter().filter(|r| r.is_err()).count() as u64;
             let now = ctx.clock.now();
@@ -96,6 +106,9 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
                 last_mission = Some(cycle.decision.mission);
             }
             if commands.publish(cycle.command, now).is_err() {
+                errors += 1;
+            }
+            if progress.publish(node.route_progress(now.ns()), now).is_err() {
                 errors += 1;
             }
             cycles += 1;

@@ -26,6 +26,7 @@ fn heartbeat_name(service: &RunService) -> Result<&'static str, &'static str> {
         }
         RunService::Tracker(_) => "tracker",
         RunService::Planner(_) => "planner",
+        RunService::Fleet(_) => "fleet",
         RunService::World(_) => "world",
         RunService::Nav200(_) => "nav200",
         RunService::Nav200Emulator(_) => "nav200-emulator",
@@ -78,6 +79,16 @@ pub fn check(spec: &LaunchSpec, file: &Path, domain: &str) -> Result<(), LaunchE
             return Err(fail("run", "not a service".to_owned()));
         };
         let beats_as = heartbeat_name(&run).map_err(|why| fail("run", why.to_owned()))?;
+        if let RunService::Fleet(f) = &run {
+            // The broker and identity now, not when the service starts.
+            agv_fleet::broker::Broker::parse(&f.broker).map_err(|e| fail("run", e.to_string()))?;
+            agv_fleet::identity::Identity::new(
+                &f.interface_name,
+                &f.manufacturer,
+                &f.serial_number,
+            )
+            .map_err(|e| fail("run", e.to_string()))?;
+        }
         if beats_as != service.name {
             return Err(fail(
                 "name",
@@ -142,13 +153,28 @@ mod tests {
             lms_port: Some(2111),
             nav_link: Some("/dev/shm/agv.t/run/nav200".into()),
             params: Some("/dev/shm/agv.t/run/params.toml".into()),
+            ..Placeholders::default()
+        };
+        let with_broker = Placeholders {
+            broker: Some("mqtts://broker.factory:8883".into()),
+            manufacturer: Some("agv-rs".into()),
+            serial_number: Some("AGV-1".into()),
+            interface_name: Some("uagv".into()),
+            ..values.clone()
         };
         for name in ["launch/sim.toml", "launch/vehicle.toml"] {
             let file = root.join(name);
-            let spec = LaunchSpec::load(&file)
-                .and_then(|s| s.expand(&file, &values))
-                .unwrap_or_else(|e| panic!("{e}"));
-            check(&spec, &file, "t").unwrap_or_else(|e| panic!("{e}"));
+            for (values, fleet) in [(&values, false), (&with_broker, true)] {
+                let spec = LaunchSpec::load(&file)
+                    .and_then(|s| s.expand(&file, values))
+                    .unwrap_or_else(|e| panic!("{e}"));
+                check(&spec, &file, "t").unwrap_or_else(|e| panic!("{e}"));
+                let has_fleet = spec.services.iter().any(|s| s.name == "fleet");
+                assert_eq!(has_fleet, fleet, "{name}");
+                let planner = spec.services.iter().find(|s| s.name == "planner");
+                let planner = planner.unwrap_or_else(|| panic!("{name}: a planner"));
+                assert!(planner.run.contains(&format!("--fleet={fleet}")), "{name}");
+            }
         }
     }
 }

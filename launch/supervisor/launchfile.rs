@@ -72,6 +72,20 @@ struct RawService {
     critical: bool,
     rt_priority: Option<u8>,
     cpu: Option<usize>,
+    #[serde(default)]
+    when: When,
+}
+
+/// When a service is part of the system.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum When {
+    /// Always.
+    #[default]
+    Always,
+    /// Only with a master control's broker (`agv launch --broker`): the
+    /// fleet service.
+    Broker,
 }
 
 /// Simulated seconds per wall second, least and most: below, a mission
@@ -138,6 +152,8 @@ pub struct ServiceSpec {
     pub rt_priority: Option<u8>,
     /// CPU the launcher pins it to (the whole process, before it runs).
     pub cpu: Option<usize>,
+    /// When it runs.
+    pub when: When,
 }
 
 /// A whole launch file, checked.
@@ -321,6 +337,7 @@ impl LaunchSpec {
                 critical: s.critical,
                 rt_priority: s.rt_priority,
                 cpu: s.cpu,
+                when: s.when,
             });
         }
         let services = start_order(services).map_err(|cycle| {
@@ -360,6 +377,16 @@ pub struct Placeholders {
     /// by the scenario), written into the domain's run directory, so every
     /// service and the reference simulation are configured alike.
     pub params: Option<String>,
+    /// `{broker}`: the master control's broker (`agv launch --broker`);
+    /// without one, the services with `when = "broker"` do not run.
+    pub broker: Option<String>,
+    /// `{manufacturer}`, `{serial_number}`, `{interface_name}`: the
+    /// vehicle's VDA 5050 identity.
+    pub manufacturer: Option<String>,
+    /// See [`Self::manufacturer`].
+    pub serial_number: Option<String>,
+    /// See [`Self::manufacturer`].
+    pub interface_name: Option<String>,
 }
 
 impl LaunchSpec {
@@ -396,6 +423,7 @@ impl LaunchSpec {
                 critical: false,
                 rt_priority: None,
                 cpu: None,
+                when: When::Always,
             },
         );
         self
@@ -411,6 +439,13 @@ impl LaunchSpec {
     /// names the service.
     pub fn expand(&self, file: &Path, values: &Placeholders) -> Result<Self, LaunchError> {
         let mut out = self.clone();
+        if values.broker.is_none() {
+            out.services.retain(|s| s.when != When::Broker);
+            let running: Vec<String> = out.services.iter().map(|s| s.name.clone()).collect();
+            for service in &mut out.services {
+                service.after.retain(|d| running.contains(d));
+            }
+        }
         for service in &mut out.services {
             for arg in &mut service.run {
                 *arg = expand_arg(arg, values).map_err(|reason| LaunchError {
@@ -435,6 +470,11 @@ fn expand_arg(arg: &str, values: &Placeholders) -> Result<String, String> {
         let name = &rest[open + 1..open + close];
         let missing =
             || format!("{{{name}}} has no value: give a scenario (--scenario or launch.scenario)");
+        let no_broker = || {
+            format!(
+                "{{{name}}} has no value: give --broker (or mark the service `when = \"broker\"`)"
+            )
+        };
         let value = match name {
             "scenario" => values.scenario.clone().ok_or_else(missing)?,
             "time_scale" => values
@@ -449,9 +489,14 @@ fn expand_arg(arg: &str, values: &Placeholders) -> Result<String, String> {
             "lms_port" => values.lms_port.map(|p| p.to_string()).ok_or_else(missing)?,
             "nav_link" => values.nav_link.clone().ok_or_else(missing)?,
             "params" => values.params.clone().ok_or_else(missing)?,
+            "fleet" => values.broker.is_some().to_string(),
+            "broker" => values.broker.clone().ok_or_else(no_broker)?,
+            "manufacturer" => values.manufacturer.clone().ok_or_else(no_broker)?,
+            "serial_number" => values.serial_number.clone().ok_or_else(no_broker)?,
+            "interface_name" => values.interface_name.clone().ok_or_else(no_broker)?,
             other => {
                 return Err(format!(
-                    "unknown placeholder {{{other}}} (known: {{scenario}}, {{time_scale}}, {{start}}, {{report}}, {{lms_port}}, {{nav_link}}, {{params}})"
+                    "unknown placeholder {{{other}}} (known: {{scenario}}, {{time_scale}}, {{start}}, {{report}}, {{lms_port}}, {{nav_link}}, {{params}}, {{fleet}}, {{broker}}, {{manufacturer}}, {{serial_number}}, {{interface_name}})"
                 ));
             }
         };
@@ -491,7 +536,14 @@ mod tests {
             lms_port: Some(4242),
             nav_link: None,
             params: None,
+            ..Placeholders::default()
         };
+        assert_eq!(
+            expand_arg("--fleet={fleet}", &values).as_deref(),
+            Ok("--fleet=false")
+        );
+        let e = expand_arg("{broker}", &values).expect_err("no broker");
+        assert!(e.contains("--broker"), "{e}");
         assert_eq!(
             expand_arg("--start={start}", &values).as_deref(),
             Ok("--start=-25,0,0")

@@ -82,6 +82,7 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         tracing::warn!("scenario: {warning}");
     }
     let domain = Domain::new(&common.domain).map_err(exit::config)?;
+    let fleet = fleet_of(args)?;
     let placeholders = Placeholders {
         scenario: scenario_path.clone(),
         time_scale: Some(args.time_scale.unwrap_or(loaded.time_scale)),
@@ -94,6 +95,10 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
         lms_port: Some(free_loopback_port().map_err(exit::runtime)?),
         nav_link: Some(domain.run_dir().join("nav200").display().to_string()),
         params: Some(domain.run_dir().join("params.toml").display().to_string()),
+        broker: fleet.as_ref().map(|f| f.0.to_string()),
+        manufacturer: fleet.as_ref().map(|f| f.1.manufacturer.clone()),
+        serial_number: fleet.as_ref().map(|f| f.1.serial_number.clone()),
+        interface_name: fleet.as_ref().map(|f| f.1.interface_name.clone()),
     };
     let (params, _) = crate::params::for_scenario(
         args.params.as_deref(),
@@ -114,14 +119,19 @@ pub fn run(common: &Common, args: &LaunchArgs) -> Outcome {
     // A run starts from its scenario, not from the records a crashed run
     // left (the plant's state, the world's verdict); an operator's stop on
     // record stays.
-    for stale in ["plant.state", "verdict.json"] {
+    for stale in [
+        "plant.state",
+        "verdict.json",
+        crate::services::fleet::BOOK_FILE,
+    ] {
         let _ = std::fs::remove_file(domain.run_dir().join(stale));
     }
     write_params(&domain, &params)?;
     let node = domain.node("launcher").map_err(exit::runtime)?;
-    // A simulated mission ends on its own; a vehicle runs until stopped.
+    // A simulated mission ends on its own; a vehicle runs until stopped,
+    // and so does one taking its work from a master control.
     let mut mission = match &scenario {
-        Some(s) if spec.clock == "sim" => {
+        Some(s) if spec.clock == "sim" && fleet.is_none() => {
             Some(MissionWatch::new(&node, s.goal, s.time_limit_s).map_err(exit::runtime)?)
         }
         _ => None,
@@ -422,6 +432,23 @@ fn fill_state(services: &[Supervised], escalated: bool, out: &mut LauncherState)
             ..agv_shared::msg::Supervised::named(&s.spec.name)
         };
     }
+}
+
+/// The broker and the vehicle's identity, checked, with `--broker`.
+fn fleet_of(
+    args: &LaunchArgs,
+) -> Result<Option<(agv_fleet::broker::Broker, agv_fleet::identity::Identity)>, Failure> {
+    let Some(url) = &args.broker else {
+        return Ok(None);
+    };
+    let broker = agv_fleet::broker::Broker::parse(url).map_err(exit::config)?;
+    let identity = agv_fleet::identity::Identity::new(
+        &args.interface_name,
+        args.manufacturer.as_deref().unwrap_or_default(),
+        args.serial_number.as_deref().unwrap_or_default(),
+    )
+    .map_err(exit::config)?;
+    Ok(Some((broker, identity)))
 }
 
 /// Exit 0 when the world's report says the goal was reached without a

@@ -93,6 +93,17 @@ pub const TRACKS: Topic<TrackList> = Topic::new("tracks", SENSOR);
 pub const DRIVE_COMMAND: Topic<DriveCommand> = Topic::new("drive/command", SENSOR);
 /// Goal; history keeps the current goal for a restarted planner.
 pub const GOAL: Topic<Goal> = Topic::new("goal", SENSOR);
+/// The route from the fleet service (the released part of an order);
+/// history keeps it for a restarted planner.
+pub const ROUTE: Topic<Route> = Topic::new("route", SENSOR);
+/// The planner's progress along its route, every planner cycle.
+pub const ROUTE_PROGRESS: Topic<RouteProgress> = Topic::new(
+    "route/progress",
+    Qos {
+        notify: false,
+        ..SENSOR
+    },
+);
 /// Wheel loop state, 100 Hz.
 pub const WHEELS_STATE: Topic<WheelState> = Topic::new("wheels/state", CONTROL);
 /// Motor voltages, 1 kHz. Notifies: the plant steps on each command.
@@ -181,6 +192,8 @@ all_topics!(
     POSE_TRUE,
     TRACKS,
     GOAL,
+    ROUTE,
+    ROUTE_PROGRESS,
     DRIVE_COMMAND,
     WHEELS_STATE,
     MOTOR_COMMAND,

@@ -11,6 +11,8 @@
 //! * [`velocity`]: the moving-obstacle policy (pass ahead, slow down, wait,
 //!   steer around) over a short horizon with the acceleration limit;
 //! * [`planner`]: goal, arrival, stale inputs and the mission state;
+//! * [`route`]: following a route of nodes (a VDA 5050 order's base):
+//!   the next node, passing and stopping, holds, the base's end;
 //! * [`node`]: the planner as the process, the simulation and replay run it
 //!   (latest inputs, pairing tracks with their scan and pose, the command).
 #![warn(missing_docs)]
@@ -20,6 +22,7 @@ pub mod free_space;
 pub mod node;
 pub mod perception;
 pub mod planner;
+pub mod route;
 pub mod tangent_bug;
 pub mod velocity;
 

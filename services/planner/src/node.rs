@@ -6,7 +6,11 @@
 //! drive command it makes is stamped, valid for the configured time and
 //! names its inputs. Transport and time stay outside.
 use crate::planner::{Decision, Inputs, Planner, PlannerConfig};
-use agv_shared::msg::{CommandOrigin, DriveCommand, FusedPose, Goal, Header, ScanFrame, TrackList};
+use crate::route::{BadRoute, Follow, RouteFollower};
+use agv_shared::msg::{
+    CommandOrigin, DriveCommand, FusedPose, Goal, Header, MissionState, Route, RouteProgress,
+    RouteStatus, ScanFrame, TrackList,
+};
 use std::collections::VecDeque;
 
 /// Scans kept for pairing with track lists (320 ms at 25 Hz).
@@ -29,6 +33,7 @@ pub struct PlannerNode {
     planner: Planner,
     valid_for_ns: u64,
     held: Held,
+    route: RouteFollower,
 }
 
 /// The inputs the node holds.
@@ -63,6 +68,7 @@ impl PlannerNode {
             planner: Planner::new(config),
             valid_for_ns: (config.command_valid_s * 1e9) as u64,
             held,
+            route: RouteFollower::default(),
         }
     }
 
@@ -90,9 +96,10 @@ impl PlannerNode {
     }
 
     /// A goal sample; one with a non-finite position is refused (false)
-    /// and the current goal kept.
+    /// and the current goal kept, and so is every goal once a route has
+    /// been given.
     pub fn on_goal(&mut self, goal: &Goal) -> bool {
-        if !(goal.x_m.is_finite() && goal.y_m.is_finite()) {
+        if !(goal.x_m.is_finite() && goal.y_m.is_finite()) || self.route.engaged() {
             return false;
         }
         self.held.goal = Some(*goal);
@@ -100,16 +107,48 @@ impl PlannerNode {
         true
     }
 
-    /// The goal being driven to.
+    /// The goal being driven to (without a route).
     pub fn goal(&self) -> Option<&Goal> {
         self.held.goal.as_ref()
     }
 
+    /// A route sample (from the fleet service). Once a route has been
+    /// given, routes decide: goals are ignored, and a cancelled route
+    /// leaves the vehicle standing, not driving back to an old goal.
+    pub fn on_route(&mut self, route: &Route) -> Result<(), BadRoute> {
+        self.route.on_route(route)
+    }
+
+    /// How far along its route the vehicle is.
+    pub fn route_progress(&self, now_ns: u64) -> RouteProgress {
+        self.route.progress(now_ns)
+    }
+
     /// One planner cycle at `now_ns`.
     pub fn tick(&mut self, now_ns: u64) -> Cycle {
-        let inputs = self.held.inputs();
-        let decision = self.planner.step(&inputs, now_ns);
-        let from_topic = self.held.goal_from_topic;
+        let position = self
+            .held
+            .poses
+            .back()
+            .filter(|p| p.x_m.is_finite() && p.y_m.is_finite())
+            .map(|p| [p.x_m, p.y_m]);
+        let follow = self.route.follow(position, now_ns);
+        let mut inputs = self.held.inputs();
+        let (decision, from_topic) = match &follow {
+            Follow::NoRoute => (
+                self.planner.step(&inputs, now_ns),
+                self.held.goal_from_topic,
+            ),
+            Follow::Stop(status) => (Decision::stop(mission_when_stopped(*status), None), false),
+            Follow::Drive(goal, leg) => {
+                inputs.goal = Some(goal);
+                inputs.leg = *leg;
+                let decision = self.planner.step(&inputs, now_ns);
+                self.route.after(decision.mission, now_ns);
+                // Not a `goal` sample: replay finds no goal by this stamp.
+                (decision, false)
+            }
+        };
         let command = decision.command(now_ns, self.valid_for_ns, &inputs, from_topic);
         Cycle { command, decision }
     }
@@ -126,6 +165,16 @@ impl PlannerNode {
             origin: CommandOrigin::Stop.into(),
             ..DriveCommand::default()
         }
+    }
+}
+
+/// The mission a stopped route reports.
+fn mission_when_stopped(status: RouteStatus) -> MissionState {
+    match status {
+        RouteStatus::Idle => MissionState::Idle,
+        RouteStatus::Done | RouteStatus::Holding => MissionState::Arrived,
+        RouteStatus::Unreachable => MissionState::Unreachable,
+        RouteStatus::Paused | RouteStatus::Driving => MissionState::Waiting,
     }
 }
 
@@ -157,6 +206,7 @@ impl Held {
             pose,
             tracks: self.have_tracks.then_some(&*self.tracks),
             goal: self.goal.as_ref(),
+            leg: Default::default(),
         }
     }
 }

@@ -118,6 +118,18 @@ pub struct Inputs<'a> {
     pub tracks: Option<&'a TrackList>,
     /// Current goal.
     pub goal: Option<&'a Goal>,
+    /// How to drive to it (a route's node: pass through, speed limit).
+    pub leg: Leg,
+}
+
+/// How the goal is driven to when it is one node of a route.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Leg {
+    /// The goal is passed through, not stopped at: no braking to arrive
+    /// (the route follower moves on before the vehicle gets there).
+    pub pass_through: bool,
+    /// The edge's speed limit, m/s (the vehicle's cruise speed when none).
+    pub max_speed_mps: Option<f64>,
 }
 
 /// Why the planner holds the vehicle.
@@ -158,7 +170,7 @@ pub struct Decision {
 }
 
 impl Decision {
-    fn stop(mission: MissionState, hold: Option<Hold>) -> Self {
+    pub(crate) fn stop(mission: MissionState, hold: Option<Hold>) -> Self {
         Self {
             speed: 0.0,
             heading: 0.0,
@@ -363,8 +375,16 @@ impl Planner {
             return Decision::stop(MissionState::Unreachable, None);
         }
         // Brake to arrive: v^2 = 2 a d, aiming inside the tolerance.
-        let approach = (2.0 * cfg.policy.decel_mps2 * (to_goal - 0.5 * tolerance).max(0.0)).sqrt();
-        let mut nominal = cfg.cruise_mps.min(approach);
+        let approach = match inputs.leg.pass_through {
+            true => f64::INFINITY,
+            false => (2.0 * cfg.policy.decel_mps2 * (to_goal - 0.5 * tolerance).max(0.0)).sqrt(),
+        };
+        let limit = inputs
+            .leg
+            .max_speed_mps
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .unwrap_or(f64::INFINITY);
+        let mut nominal = cfg.cruise_mps.min(approach).min(limit);
         if age_s(now_ns, fused.last_nav_stamp_ns) > cfg.nav_timeout_s {
             // Odometry drifts: slow, not stopped (the NAV-200 is back in a
             // second or so after a restart).

@@ -95,6 +95,7 @@ impl World {
             pose: Some(&self.pose),
             tracks: Some(&self.tracks),
             goal: Some(&self.goal),
+            leg: Default::default(),
         }
     }
 }

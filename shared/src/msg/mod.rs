@@ -18,6 +18,7 @@ mod launcher_state;
 mod motor_command;
 mod motor_feedback;
 mod nav_pose;
+mod route;
 mod sample;
 mod scan;
 mod stop_request;
@@ -36,6 +37,7 @@ pub use launcher_state::{
 pub use motor_command::MotorCommand;
 pub use motor_feedback::MotorFeedback;
 pub use nav_pose::{NavPose, NavStatus};
+pub use route::{ROUTE_CAPACITY, Route, RouteNode, RouteProgress, RouteStatus};
 pub use sample::{InvalidEnum, Sample};
 pub use scan::{BeamStatus, SCAN_CAPACITY, ScanFrame};
 pub use stop_request::{StopAction, StopRequest, StopSource};
@@ -69,6 +71,8 @@ mod tests {
         assert_layout::<ClockTick>(40, 8);
         assert_layout::<LauncherState>(1816, 8);
         assert_layout::<StopRequest>(32, 8);
+        assert_layout::<Route>(2096, 8);
+        assert_layout::<RouteProgress>(48, 8);
         assert_eq!(size_of::<Supervised>(), 56);
         assert_eq!(size_of::<Track>(), 128);
         assert_eq!(align_of::<Track>(), 4);
@@ -107,6 +111,8 @@ mod tests {
             ClockTick::TYPE_NAME,
             LauncherState::TYPE_NAME,
             StopRequest::TYPE_NAME,
+            Route::TYPE_NAME,
+            RouteProgress::TYPE_NAME,
         ];
         for name in names {
             assert!(name.starts_with("agv::"), "{name}");

@@ -1,0 +1,274 @@
+//! The fleet service as a node: the book, the vehicle's view from its
+//! samples, and when to send what. Transport and time stay outside: the
+//! process hands in MQTT messages, samples and the time, and sends what
+//! [`FleetNode::poll`] returns.
+//!
+//! The state goes out at once when anything but the position changes, once
+//! a second while driving and every 30 s standing (VDA 5050 §6.10); the
+//! visualization at 10 Hz; the factsheet at every connect and on request.
+use crate::book::{self, Book, Effects};
+use crate::factsheet::{self, factsheet};
+use crate::identity::Identity;
+use crate::link::Inbound;
+use crate::report::{self, View};
+use crate::vda::{Connection, ConnectionState, Header, Leaf};
+use agv_shared::msg::{
+    FusedPose, LATCH_OPERATOR, NavPose, NavStatus, PoseStatus, Route, RouteProgress, StopReason,
+    WheelState,
+};
+
+/// State while driving, s.
+pub const STATE_DRIVING_S: f64 = 1.0;
+/// State while standing, s.
+pub const STATE_STANDING_S: f64 = 30.0;
+/// Visualization, s.
+pub const VISUALIZATION_S: f64 = 0.1;
+/// A fused pose older than this is no position, s (wall time).
+const POSE_STALE_S: f64 = 1.0;
+/// A NAV-200 fix older than this gives no localization score, s.
+const NAV_STALE_S: f64 = 2.0;
+/// Faster than this (m/s or rad/s) is driving.
+const MOVING: f64 = 0.02;
+
+/// What to send after a poll.
+#[derive(Debug, Default)]
+pub struct Outputs {
+    /// MQTT messages, in order.
+    pub mqtt: Vec<(Leaf, Vec<u8>)>,
+    /// The route for the planner, when it changed (or is due again).
+    pub route: Option<Box<Route>>,
+    /// The book, to persist, when it changed.
+    pub book: Option<String>,
+}
+
+/// The node.
+pub struct FleetNode {
+    book: Book,
+    identity: Identity,
+    vehicle: factsheet::Vehicle,
+    header_ids: [u64; 6],
+    pose: Option<(FusedPose, f64)>,
+    nav: Option<(NavPose, f64)>,
+    wheels: Option<WheelState>,
+    connected: bool,
+    effects: Effects,
+    route_due: bool,
+    last_state: Option<(String, f64)>,
+    last_visualization: f64,
+    persisted: Option<Book>,
+}
+
+fn leaf_index(leaf: Leaf) -> usize {
+    match leaf {
+        Leaf::Order => 0,
+        Leaf::InstantActions => 1,
+        Leaf::State => 2,
+        Leaf::Visualization => 3,
+        Leaf::Connection => 4,
+        Leaf::Factsheet => 5,
+    }
+}
+
+impl FleetNode {
+    /// A node with `book` (new, or the one a previous process persisted).
+    pub fn new(book: Book, identity: Identity, vehicle: factsheet::Vehicle) -> Self {
+        Self {
+            persisted: Some(book.clone()),
+            // A route held is published again: the planner's history then
+            // has it even if the planner restarts while this one did.
+            route_due: book.route_id() != 0,
+            book,
+            identity,
+            vehicle,
+            header_ids: [0; 6],
+            pose: None,
+            nav: None,
+            wheels: None,
+            connected: false,
+            effects: Effects::default(),
+            last_state: None,
+            last_visualization: f64::NEG_INFINITY,
+        }
+    }
+
+    /// The book.
+    pub fn book(&self) -> &Book {
+        &self.book
+    }
+
+    /// Whether the broker is connected.
+    pub fn connected(&self) -> bool {
+        self.connected
+    }
+
+    fn header(&mut self, leaf: Leaf, timestamp: &str) -> Header {
+        let id = &mut self.header_ids[leaf_index(leaf)];
+        let header = Header::new(
+            *id,
+            timestamp,
+            self.identity.manufacturer.clone(),
+            self.identity.serial_number.clone(),
+        );
+        *id += 1;
+        header
+    }
+
+    /// A connection message in `state` (also the last will and goodbye).
+    pub fn connection(&mut self, state: ConnectionState, timestamp: &str) -> Vec<u8> {
+        let message = Connection {
+            header: self.header(Leaf::Connection, timestamp),
+            connection_state: state,
+        };
+        serde_json::to_vec(&message).unwrap_or_default()
+    }
+
+    /// A fused pose arrived at wall time `wall_s`.
+    pub fn on_pose(&mut self, pose: &FusedPose, wall_s: f64) {
+        self.pose = Some((*pose, wall_s));
+    }
+
+    /// A NAV-200 fix arrived at `wall_s`.
+    pub fn on_nav(&mut self, nav: &NavPose, wall_s: f64) {
+        self.nav = Some((*nav, wall_s));
+    }
+
+    /// The wheel loop's state.
+    pub fn on_wheels(&mut self, wheels: &WheelState) {
+        self.wheels = Some(*wheels);
+    }
+
+    /// The planner's progress.
+    pub fn on_progress(&mut self, progress: &RouteProgress) {
+        if self.book.on_progress(progress) {
+            self.route_due = true;
+        }
+    }
+
+    fn view(&self, wall_s: f64) -> View {
+        let pose = self
+            .pose
+            .filter(|(_, at)| wall_s - at <= POSE_STALE_S)
+            .map(|(p, _)| p)
+            .filter(|p| p.x_m.is_finite() && p.y_m.is_finite() && p.heading_rad.is_finite());
+        let localization_score = self.nav.map(|(n, at)| {
+            let fresh = wall_s - at <= NAV_STALE_S;
+            match n.status == u8::from(NavStatus::Valid) && fresh {
+                true => f64::from(n.quality.min(100)) / 100.0,
+                false => 0.0,
+            }
+        });
+        let velocity = pose
+            .map(|p| [p.v_mps, p.omega_radps])
+            .filter(|v| v.iter().all(|x| x.is_finite()));
+        View {
+            pose: pose.map(|p| [p.x_m, p.y_m, p.heading_rad]),
+            position_initialized: pose
+                .is_some_and(|p| p.status != u8::from(PoseStatus::Uninitialised)),
+            localization_score,
+            velocity,
+            driving: velocity.is_some_and(|v| v[0].abs() > MOVING || v[1].abs() > MOVING),
+            e_stop: self.wheels.is_some_and(|w| w.latches & LATCH_OPERATOR != 0),
+            field_violation: self
+                .wheels
+                .is_some_and(|w| w.stop_reason() == Ok(StopReason::ProtectiveField)),
+        }
+    }
+
+    fn vehicle(&self, wall_s: f64) -> book::Vehicle {
+        let view = self.view(wall_s);
+        book::Vehicle {
+            position: view.pose.map(|[x, y, _]| [x, y]),
+            // Unknown motion is not standing: a cancel or pause finishes
+            // only once the vehicle is seen still.
+            standing: view.velocity.is_some() && !view.driving,
+        }
+    }
+
+    /// Something from the broker, at wall time `wall_s`.
+    pub fn on_inbound(&mut self, inbound: Inbound, wall_s: f64) {
+        let vehicle = self.vehicle(wall_s);
+        let effects = match inbound {
+            Inbound::Connected => {
+                self.connected = true;
+                Effects {
+                    state: true,
+                    factsheet: true,
+                    route: false,
+                }
+            }
+            Inbound::Lost(_) => {
+                self.connected = false;
+                Effects::default()
+            }
+            Inbound::Order(bytes) => self.book.on_order_bytes(&bytes, &vehicle),
+            Inbound::InstantActions(bytes) => self.book.on_instant_bytes(&bytes, &vehicle),
+        };
+        self.effects.route |= effects.route;
+        self.effects.state |= effects.state;
+        self.effects.factsheet |= effects.factsheet;
+    }
+
+    /// What is due at wall time `wall_s` (`timestamp`: the same as ISO
+    /// 8601) and run-clock time `run_ns` (the route's stamp).
+    pub fn poll(&mut self, wall_s: f64, timestamp: &str, run_ns: u64) -> Outputs {
+        let mut out = Outputs::default();
+        let vehicle = self.vehicle(wall_s);
+        self.book.settle(&vehicle);
+        if std::mem::take(&mut self.effects.route) || std::mem::take(&mut self.route_due) {
+            out.route = Some(Box::new(self.book.route(run_ns)));
+        }
+        if self.persisted.as_ref() != Some(&self.book) {
+            out.book = serde_json::to_string(&self.book).ok();
+            self.persisted = Some(self.book.clone());
+        }
+        if !self.connected {
+            return out;
+        }
+        if std::mem::take(&mut self.effects.factsheet) {
+            let header = self.header(Leaf::Factsheet, timestamp);
+            let sheet = factsheet(&self.vehicle, header, STATE_STANDING_S, VISUALIZATION_S);
+            out.mqtt.push((
+                Leaf::Factsheet,
+                serde_json::to_vec(&sheet).unwrap_or_default(),
+            ));
+        }
+        let view = self.view(wall_s);
+        let unsent = Header::new(0, "", "", "");
+        let mut state = report::state(&self.book, &view, unsent);
+        let fingerprint = {
+            let mut content = state.clone();
+            content.agv_position = None;
+            content.velocity = None;
+            serde_json::to_string(&content).unwrap_or_default()
+        };
+        let since = self
+            .last_state
+            .as_ref()
+            .map_or(f64::INFINITY, |(_, at)| wall_s - at);
+        let changed = self
+            .last_state
+            .as_ref()
+            .is_none_or(|(f, _)| *f != fingerprint);
+        let period = if view.driving {
+            STATE_DRIVING_S
+        } else {
+            STATE_STANDING_S
+        };
+        if std::mem::take(&mut self.effects.state) || changed || since >= period {
+            state.header = self.header(Leaf::State, timestamp);
+            out.mqtt
+                .push((Leaf::State, serde_json::to_vec(&state).unwrap_or_default()));
+            self.last_state = Some((fingerprint, wall_s));
+        }
+        if wall_s - self.last_visualization >= VISUALIZATION_S {
+            let header = self.header(Leaf::Visualization, timestamp);
+            let message = report::visualization(&view, header);
+            out.mqtt.push((
+                Leaf::Visualization,
+                serde_json::to_vec(&message).unwrap_or_default(),
+            ));
+            self.last_visualization = wall_s;
+        }
+        out
+    }
+}

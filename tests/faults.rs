@@ -48,6 +48,16 @@ impl Mission {
     /// Launches `scenario` with `launch/sim.toml` on this test's own port
     /// and pty link, `edit` applied to the file's text.
     pub(crate) fn start(name: &str, scenario: &str, edit: impl Fn(String) -> String) -> Self {
+        Self::start_with(name, scenario, edit, &[])
+    }
+
+    /// [`Self::start`] with more arguments for `agv launch`.
+    pub(crate) fn start_with(
+        name: &str,
+        scenario: &str,
+        edit: impl Fn(String) -> String,
+        extra: &[&str],
+    ) -> Self {
         let alone = crate::util::harness::one_mission_at_a_time();
         let root = env!("CARGO_MANIFEST_DIR");
         let mut domain = TestDomain::new(name);
@@ -56,14 +66,16 @@ impl Mission {
         let file = crate::private_launch::private_sim_launch(&dir, edit);
         let report = dir.join("report.json");
         let scenario = format!("{root}/tests/scenarios/{scenario}.toml");
-        let output = domain.spawn(&[
+        let mut args = vec![
             "launch",
             file.to_str().unwrap(),
             "--scenario",
             &scenario,
             "--report",
             report.to_str().unwrap(),
-        ]);
+        ];
+        args.extend_from_slice(extra);
+        let output = domain.spawn(&args);
         let launcher = output.pid;
         let node = domain.domain.node("fault-test").expect("test node");
         let beats = Subscriber::polling(&node, &topics::HEARTBEAT).unwrap();

@@ -14,6 +14,8 @@ mod util;
 
 /// Services killed during a mission: detected, restarted, the vehicle safe.
 mod faults;
+/// Orders from a master control over a real mosquitto (VDA 5050).
+mod fleet;
 /// `agv launch` drives a scenario to its goal like `agv sim` does.
 mod mission;
 /// A recording of a launched mission, read back and replayed.

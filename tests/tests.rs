@@ -8,6 +8,8 @@ mod util;
 /// Bad values through every command, scenario key and launch-file key:
 /// exit 1 naming the input, no panic, nothing started or left behind.
 mod adversarial;
+/// The fleet service's MQTT link: TLS to a real mosquitto, bad input.
+mod fleet_link;
 /// Scan samples between processes: every field intact, publisher crash and
 /// takeover, no leftovers.
 mod ipc;

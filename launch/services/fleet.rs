@@ -43,6 +43,7 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
     )
     .map_err(exit::config)?;
     let security = security(args)?;
+    agv_fleet::link::transport(&broker, &security).map_err(exit::config)?;
     let params = crate::params::load(args.params.as_deref())?;
     let settings = Settings {
         manufacturer: identity.manufacturer.clone(),

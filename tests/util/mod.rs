@@ -1,2 +1,3 @@
 pub mod harness;
 pub use harness::*;
+pub mod mqtt;

@@ -19,6 +19,21 @@ use serde::{Deserialize, Serialize};
 
 /// Instant actions' finished states kept in the state, newest last.
 const INSTANT_KEPT: usize = 32;
+/// Warnings kept (a master control repeating bad messages must not grow
+/// the state without bound): the oldest go first.
+const WARNINGS_KEPT: usize = 16;
+/// Most actions in one `instantActions` message.
+pub const MAX_INSTANT_ACTIONS: usize = 32;
+
+fn push_capped(list: &mut Vec<AgvError>, e: AgvError) {
+    if list.contains(&e) {
+        return;
+    }
+    if list.len() >= WARNINGS_KEPT {
+        list.remove(0);
+    }
+    list.push(e);
+}
 /// Smallest `allowedDeviationXY` the vehicle can keep, m.
 pub const MIN_DEVIATION_M: f64 = 0.05;
 
@@ -184,9 +199,7 @@ impl Book {
     }
 
     fn reject(&mut self, e: AgvError) -> Effects {
-        if !self.rejections.contains(&e) {
-            self.rejections.push(e);
-        }
+        push_capped(&mut self.rejections, e);
         Effects {
             state: true,
             ..Effects::default()
@@ -443,12 +456,15 @@ impl Book {
         match serde_json::from_slice::<InstantActions>(bytes) {
             Ok(message) => self.on_instant(message, vehicle),
             Err(e) => {
-                self.warnings.push(error(
-                    "validationError",
-                    ErrorLevel::Warning,
-                    format!("instantActions is not valid VDA 5050 2.1.0: {e}"),
-                    &[("topic", "instantActions")],
-                ));
+                push_capped(
+                    &mut self.warnings,
+                    error(
+                        "validationError",
+                        ErrorLevel::Warning,
+                        format!("instantActions is not valid VDA 5050 2.1.0: {e}"),
+                        &[("topic", "instantActions")],
+                    ),
+                );
                 Effects {
                     state: true,
                     ..Effects::default()
@@ -466,7 +482,22 @@ impl Book {
         if let Err(e) =
             self.addressed_to_us(&message.header.manufacturer, &message.header.serial_number)
         {
-            self.warnings.push(e);
+            push_capped(&mut self.warnings, e);
+            return effects;
+        }
+        if message.actions.len() > MAX_INSTANT_ACTIONS {
+            let count = message.actions.len().to_string();
+            push_capped(
+                &mut self.warnings,
+                error(
+                    "validationError",
+                    ErrorLevel::Warning,
+                    format!(
+                        "{count} instant actions in one message: at most {MAX_INSTANT_ACTIONS}"
+                    ),
+                    &[("topic", "instantActions")],
+                ),
+            );
             return effects;
         }
         for action in message.actions {
@@ -501,17 +532,20 @@ impl Book {
                     (ActionStatus::Finished, false)
                 }
                 other => {
-                    self.warnings.push(error(
-                        "instantActionError",
-                        ErrorLevel::Warning,
-                        format!(
-                            "instant action {other:?} is not supported (supported: startPause, stopPause, cancelOrder, stateRequest, factsheetRequest)"
+                    push_capped(
+                        &mut self.warnings,
+                        error(
+                            "instantActionError",
+                            ErrorLevel::Warning,
+                            format!(
+                                "instant action {other:?} is not supported (supported: startPause, stopPause, cancelOrder, stateRequest, factsheetRequest)"
+                            ),
+                            &[
+                                ("actionId", &action.action_id),
+                                ("actionType", &action.action_type),
+                            ],
                         ),
-                        &[
-                            ("actionId", &action.action_id),
-                            ("actionType", &action.action_type),
-                        ],
-                    ));
+                    );
                     (ActionStatus::Failed, false)
                 }
             };
@@ -529,12 +563,15 @@ impl Book {
     /// Cancels the order; false (and a warning) when there is none.
     fn cancel(&mut self, action: &Action) -> bool {
         if !self.executing() {
-            self.warnings.push(error(
-                "noOrderToCancel",
-                ErrorLevel::Warning,
-                "there is no order to cancel".into(),
-                &[("actionId", &action.action_id)],
-            ));
+            push_capped(
+                &mut self.warnings,
+                error(
+                    "noOrderToCancel",
+                    ErrorLevel::Warning,
+                    "there is no order to cancel".into(),
+                    &[("actionId", &action.action_id)],
+                ),
+            );
             return false;
         }
         self.nodes.clear();
@@ -625,9 +662,7 @@ impl Book {
                 format!("node {target:?} cannot be reached: the vehicle stopped"),
                 &[("nodeId", &target)],
             );
-            if !self.warnings.contains(&e) {
-                self.warnings.push(e);
-            }
+            push_capped(&mut self.warnings, e);
         }
         true
     }

@@ -8,6 +8,8 @@ use agv_shared::msg::ROUTE_CAPACITY;
 
 /// Most nodes an order may carry, base and horizon (the factsheet says so).
 pub const MAX_ORDER_NODES: usize = 256;
+/// Most actions on one node.
+pub const MAX_NODE_ACTIONS: usize = 8;
 /// Longest `wait` a node may ask for, s.
 pub const MAX_WAIT_S: f64 = 3600.0;
 /// The manufacturer-defined node action this vehicle can do: stand at the
@@ -105,6 +107,15 @@ pub fn structure(order: &Order) -> Result<(), AgvError> {
         if node.released != (i < released_nodes) {
             return Err(validation(
                 "a released node after an unreleased one: the base is a prefix".into(),
+                &refs,
+            ));
+        }
+        if node.actions.len() > MAX_NODE_ACTIONS {
+            return Err(validation(
+                format!(
+                    "{} actions on one node: at most {MAX_NODE_ACTIONS}",
+                    node.actions.len()
+                ),
                 &refs,
             ));
         }

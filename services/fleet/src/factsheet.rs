@@ -1,7 +1,7 @@
 //! The factsheet (VDA 5050 §6.15): what this vehicle is, from its
 //! parameters, and what of the protocol it supports.
-use crate::book::MIN_DEVIATION_M;
-use crate::check::{MAX_ORDER_NODES, MAX_WAIT_S, WAIT};
+use crate::book::{MAX_INSTANT_ACTIONS, MIN_DEVIATION_M};
+use crate::check::{MAX_NODE_ACTIONS, MAX_ORDER_NODES, MAX_WAIT_S, WAIT};
 use crate::identity::MAX_ID_LEN;
 use crate::vda::{
     ActionScope, AgvAction, AgvActionParameter, AgvClass, AgvGeometry, AgvKinematic, Envelope2d,
@@ -98,6 +98,9 @@ pub fn factsheet(
             max_array_lens: MaxArrayLens {
                 order_nodes: Some(MAX_ORDER_NODES as u64),
                 order_edges: Some(MAX_ORDER_NODES as u64 - 1),
+                node_actions: Some(MAX_NODE_ACTIONS as u64),
+                edge_actions: Some(0),
+                instant_actions: Some(MAX_INSTANT_ACTIONS as u64),
                 ..MaxArrayLens::default()
             },
             timing: Timing {

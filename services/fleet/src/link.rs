@@ -142,6 +142,20 @@ fn qos_and_retain(leaf: Leaf) -> (QoS, bool) {
     }
 }
 
+/// The transport `broker` and `security` make: TLS settings that load,
+/// and none for a plain broker. Checked before anything starts.
+pub fn transport(broker: &Broker, security: &Security) -> Result<Transport, LinkError> {
+    match broker.tls {
+        true => Ok(Transport::tls_with_config(tls_config(security)?)),
+        false if security.ca_pem.is_some() || security.client_auth.is_some() => {
+            Err(LinkError::Mismatch(format!(
+                "{broker}: a CA or client certificate was given for a plain mqtt:// broker (use mqtts://)"
+            )))
+        }
+        false => Ok(Transport::Tcp),
+    }
+}
+
 impl Link {
     /// Starts connecting to `broker` as `identity`, with `last_will` (the
     /// `CONNECTIONBROKEN` connection message) left with the broker at
@@ -180,17 +194,7 @@ impl Link {
         if let Some((user, password)) = &security.credentials {
             options.set_credentials(user.clone(), password.clone());
         }
-        match broker.tls {
-            true => {
-                options.set_transport(Transport::tls_with_config(tls_config(security)?));
-            }
-            false if security.ca_pem.is_some() || security.client_auth.is_some() => {
-                return Err(LinkError::Mismatch(format!(
-                    "{broker}: a CA or client certificate was given for a plain mqtt:// broker (use mqtts://)"
-                )));
-            }
-            false => {}
-        }
+        options.set_transport(transport(broker, security)?);
         let (client, mut connection) = Client::new(options, QUEUE);
         let (tx, inbox) = channel();
         let order = identity.topic(Leaf::Order);

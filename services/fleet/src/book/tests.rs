@@ -522,3 +522,28 @@ fn the_book_survives_a_round_trip_through_json() {
     let back: Book = serde_json::from_str(&text).expect("parse");
     assert_eq!(back, book);
 }
+
+#[test]
+fn a_flood_of_bad_messages_keeps_the_state_bounded() {
+    let mut book = Book::new(settings());
+    for i in 0..200 {
+        book.on_instant_bytes(format!("{{\"bad\": {i}}}").as_bytes(), &AT_A);
+        book.on_order_bytes(format!("[{i}]").as_bytes(), &AT_A);
+        book.on_instant(instant(&[("liftForks", &format!("l{i}"))]), &AT_A);
+    }
+    assert!(book.errors().len() <= 32, "{}", book.errors().len());
+    assert!(
+        book.action_states().len() <= 32,
+        "{}",
+        book.action_states().len()
+    );
+    let many: Vec<(&str, String)> = (0..40).map(|i| ("stateRequest", format!("s{i}"))).collect();
+    let many: Vec<(&str, &str)> = many.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    book.on_instant(instant(&many), &AT_A);
+    assert!(
+        book.action_states()
+            .iter()
+            .all(|a| !a.action_id.starts_with('s')),
+        "refused whole"
+    );
+}

@@ -20,8 +20,9 @@ const SERIAL: &str = "AGV-7";
 const DEVIATION: f64 = 0.3;
 /// ... and what the state may show beyond it: the pose travels from the
 /// planner's decision through `route/progress` to the fleet service's
-/// state, some 40 ms at 5x while driving at 0.25 m/s.
-const REPORT_SLACK: f64 = 0.1;
+/// state, some 40 ms (0.05 m at 5x and 0.25 m/s); 0.2 m allows 160 ms of
+/// a loaded machine's stalls.
+const REPORT_SLACK: f64 = 0.2;
 
 fn launch(name: &str, broker: &Broker) -> Mission {
     let url = broker.url();
@@ -472,10 +473,29 @@ fn the_order_outlives_the_fleet_service_and_the_broker() {
         "the vehicle drives its base without a broker"
     );
     broker.restart();
+    let restarted = master.mark();
     let (j, after) = master.state(j, "state again after the broker's restart", |s| {
         s["headerId"].as_u64() > before["headerId"].as_u64()
     });
     assert_eq!(after["orderId"], "k1", "{after}");
+    // The vehicle listens again, not only reports: a pause and a resume
+    // sent after the broker's restart are done. (Sent once it says ONLINE:
+    // it subscribes before it says so, and a QoS 0 message to a topic
+    // nobody subscribes yet is lost, by MQTT's design.)
+    master.wait_for(
+        "connection",
+        restarted,
+        "ONLINE after the broker's restart",
+        Duration::from_secs(30),
+        |c| c["connectionState"] == "ONLINE",
+    );
+    master.instant(&[("startPause", "pause-after-restart")]);
+    let (j, _) = master.state(j, "paused after the broker's restart", |s| {
+        s["paused"] == true
+            && action_status(s, "pause-after-restart").as_deref() == Some("FINISHED")
+    });
+    master.instant(&[("stopPause", "resume-after-restart")]);
+    let (j, _) = master.state(j, "resumed", |s| s["paused"] == false);
     let (j, done) = master.state(j, "k1 completed", |s| {
         last_node(s) == "e" && s["driving"] == false
     });

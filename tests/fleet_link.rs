@@ -92,7 +92,7 @@ fn tls_with_a_client_certificate_connects_and_a_foreign_ca_is_refused() {
     let pki = Pki::new("tls");
     let (ca_pem, issuer) = ca("agv test CA");
     let (server, server_key) = leaf(&["localhost", "127.0.0.1"], &issuer);
-    let (client, client_key) = leaf(&["TLS-1"], &issuer);
+    let (client, client_key) = leaf(&["vehicle-cert-7"], &issuer);
     let (other_ca, _) = ca("someone else's CA");
     let ca_file = pki.write("ca.pem", &ca_pem);
     let broker = Broker::start_with(
@@ -340,4 +340,48 @@ fn bad_credentials_and_tls_files_are_refused_without_quoting_them() {
         );
     }
     assert!(domain.leftovers().is_empty(), "{:?}", domain.leftovers());
+}
+
+/// The README's order, pasted as a user would: valid against the official
+/// schema, and taken by a vehicle at the start of `fleet-hall`.
+#[test]
+fn the_readme_order_is_a_valid_order_the_vehicle_takes() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    for doc in ["README.md", "docs/fleet.md"] {
+        let text = std::fs::read_to_string(format!("{root}/{doc}")).unwrap();
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("mosquitto_pub -t uagv/v2/agv-rs/AGV-1/order -m '"))
+            .unwrap_or_else(|| panic!("{doc}: the order example"));
+        let json = line
+            .split_once("-m '")
+            .and_then(|(_, rest)| rest.strip_suffix('\''))
+            .unwrap();
+        let order: serde_json::Value = serde_json::from_str(json).unwrap();
+        assert_eq!(
+            crate::util::mqtt::schema_errors("order", &order),
+            Vec::<String>::new(),
+            "{doc}"
+        );
+        let settings = agv_fleet::book::Settings {
+            manufacturer: "agv-rs".into(),
+            serial_number: "AGV-1".into(),
+            default_deviation_m: 0.25,
+            map_id: agv_fleet::report::MAP_ID.into(),
+        };
+        let mut book = agv_fleet::book::Book::new(settings, 1);
+        let at_start = agv_fleet::book::Vehicle {
+            position: Some([0.0, 0.0]),
+            standing: true,
+        };
+        let effects = book.on_order_bytes(json.as_bytes(), &at_start);
+        assert!(effects.route, "{doc}: refused: {:?}", book.errors());
+        let route = book.route(0);
+        let nodes: Vec<(f64, f64, f32, f32)> = route
+            .nodes()
+            .iter()
+            .map(|n| (n.x_m, n.y_m, n.max_speed_mps, n.hold_s))
+            .collect();
+        assert_eq!(nodes, [(3.0, 0.0, 0.3, 0.0), (3.0, 3.0, 0.0, 5.0)], "{doc}");
+    }
 }

@@ -16,7 +16,7 @@ use agv_fleet::book::{Book, Settings};
 use agv_fleet::broker::Broker;
 use agv_fleet::identity::Identity;
 use agv_fleet::link::{Inbound, Link, Security};
-use agv_fleet::node::FleetNode;
+use agv_fleet::node::{FleetNode, Loaded, SAVED_STALE_S, Saved};
 use agv_fleet::vda::{ConnectionState, time};
 use agv_shared::clock::{Clock, Stamp};
 use agv_shared::heartbeat::HeartbeatSender;
@@ -49,6 +49,7 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
         manufacturer: identity.manufacturer.clone(),
         serial_number: identity.serial_number.clone(),
         default_deviation_m: params.planner.goal_tolerance_m,
+        map_id: agv_fleet::report::MAP_ID.into(),
     };
     let vehicle = agv_fleet::factsheet::Vehicle {
         length_m: params.vehicle.footprint_length_m,
@@ -61,8 +62,8 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
     };
     let ctx = Context::open(common, "fleet")?;
     let book_path = ctx.domain.run_dir().join(BOOK_FILE);
-    let book = load_book(&book_path, &settings);
-    let mut node = FleetNode::new(book, identity.clone(), vehicle);
+    let saved = load_book(&book_path, &settings);
+    let mut node = FleetNode::new(saved, identity.clone(), vehicle);
     let poses = Subscriber::polling(&ctx.node, &topics::POSE_FUSED).map_err(exit::runtime)?;
     let navs = Subscriber::polling(&ctx.node, &topics::POSE_NAV).map_err(exit::runtime)?;
     let wheels = Subscriber::polling(&ctx.node, &topics::WHEELS_STATE).map_err(exit::runtime)?;
@@ -93,6 +94,7 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
             }
             node.on_inbound(message, wall_s);
         }
+        link.retry();
         let drained = [
             poses.drain(|p| node.on_pose(p, wall_s)),
             navs.drain(|n| node.on_nav(n, wall_s)),
@@ -101,16 +103,23 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
         ];
         errors += drained.iter().filter(|r| r.is_err()).count() as u64;
         let now = ctx.clock.now();
-        let out = node.poll(wall_s, &stamp, now.ns());
+        let out = node.poll(wall_s, &stamp, unix_ms(), now.ns());
+        // Saved before the route goes out: a service killed in between
+        // comes back with the book that matches the planner's route.
+        if let Some(text) = out.book {
+            match persist(&book_path, &text) {
+                Ok(()) => node.saved(wall_s),
+                Err(e) => {
+                    tracing::warn!(file = %book_path.display(), error = %e, "saving the order book");
+                    // No book is better than an old one.
+                    let _ = std::fs::remove_file(&book_path);
+                    errors += 1;
+                }
+            }
+        }
         if let Some(route) = out.route
             && routes.publish(*route, now).is_err()
         {
-            errors += 1;
-        }
-        if let Some(text) = out.book
-            && let Err(e) = persist(&book_path, &text)
-        {
-            tracing::warn!(file = %book_path.display(), error = %e, "persisting the order book");
             errors += 1;
         }
         for (leaf, payload) in out.mqtt {
@@ -138,36 +147,70 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
     Ok(())
 }
 
-/// The book a previous process left, if it is this vehicle's and reads;
-/// otherwise a new one (and why, logged).
-fn load_book(path: &Path, settings: &Settings) -> Book {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return Book::new(settings.clone());
+fn unix_ms() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as u64)
+}
+
+/// Header ids a restarted service skips: the messages sent after the last
+/// save (at most a few seconds of them) are not numbered again.
+const HEADER_ID_MARGIN: u64 = 1000;
+
+/// The book a previous process saved a moment ago, if it is this
+/// vehicle's and reads; otherwise a new one (and why, logged). A new
+/// book's ids start at the time, so they are newer than any old book's.
+fn load_book(path: &Path, settings: &Settings) -> Loaded {
+    let now_ms = unix_ms();
+    let fresh = || {
+        Loaded::Fresh(Box::new(Book::new(
+            settings.clone(),
+            now_ms.saturating_mul(1000),
+        )))
     };
-    match serde_json::from_str::<Book>(&text) {
-        Ok(book) if book.settings() == settings => {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return fresh();
+    };
+    let age_s = |s: &Saved| now_ms.saturating_sub(s.saved_unix_ms) as f64 * 1e-3;
+    match serde_json::from_str::<Saved>(&text) {
+        Ok(mut s) if s.book.settings() == settings && age_s(&s) <= SAVED_STALE_S => {
             tracing::info!(
-                order = book.order_id(),
-                "carrying on with the persisted order"
+                order = s.book.order_id(),
+                "carrying on with the saved order"
             );
-            book
+            for id in &mut s.header_ids {
+                *id = id.saturating_add(HEADER_ID_MARGIN);
+            }
+            Loaded::Saved(Box::new(s))
+        }
+        Ok(s) if s.book.settings() == settings => {
+            tracing::warn!(file = %path.display(), age_s = age_s(&s), "saved order book too old to be this run's: not used");
+            fresh()
         }
         Ok(_) => {
-            tracing::warn!(file = %path.display(), "persisted order book is another vehicle's: not used");
-            Book::new(settings.clone())
+            tracing::warn!(file = %path.display(), "saved order book is another vehicle's: not used");
+            fresh()
         }
         Err(e) => {
-            tracing::warn!(file = %path.display(), error = %e, "persisted order book unreadable: not used");
-            Book::new(settings.clone())
+            tracing::warn!(file = %path.display(), error = %e, "saved order book unreadable: not used");
+            fresh()
         }
     }
 }
 
 /// Writes the book whole, then renames it over the old one: a process
-/// killed mid-write leaves the previous book, never half of one.
+/// killed mid-write leaves the previous book, never half of one. The
+/// temporary file is created new (a link planted there is not followed).
 fn persist(path: &Path, text: &str) -> std::io::Result<()> {
+    use std::io::Write;
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, text)?;
+    let _ = std::fs::remove_file(&tmp);
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)?;
+    file.write_all(text.as_bytes())?;
+    drop(file);
     std::fs::rename(&tmp, path)
 }
 

@@ -55,6 +55,8 @@ pub struct Settings {
     pub serial_number: String,
     /// Deviation used where a node gives none (or 0), m.
     pub default_deviation_m: f64,
+    /// The map the vehicle localises in (its fused pose's frame).
+    pub map_id: String,
 }
 
 /// What a message did.
@@ -108,14 +110,20 @@ pub struct Book {
     paused: bool,
     /// The route the planner reported last, and its status.
     progress: Option<(u64, u64, u32, u8)>,
+    /// Route ids and order tags are at least this (a book's creation time,
+    /// µs since 1970): a new book's ids are newer than any older book's,
+    /// so a planner never mistakes a new order for an old one's update.
+    id_floor: u64,
+    /// The order was cancelled: updates of it are refused.
+    cancelled: bool,
+    /// Action ids seen, newest last.
+    seen_ids: std::collections::VecDeque<String>,
 }
 
-fn tag_of(order_id: &str) -> u64 {
-    // FNV-1a: stable across builds (the tag travels between processes).
-    order_id.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    }) | 1
-}
+/// Action ids remembered, so an action delivered again is not done again.
+const IDS_KEPT: usize = 256;
+/// Instant actions tracked at most (finished ones go first).
+const INSTANT_TRACKED: usize = 64;
 
 fn terminal(status: ActionStatus) -> bool {
     matches!(status, ActionStatus::Finished | ActionStatus::Failed)
@@ -132,8 +140,9 @@ fn action_state(action: &Action, status: ActionStatus) -> ActionState {
 }
 
 impl Book {
-    /// An empty book: no order yet.
-    pub fn new(settings: Settings) -> Self {
+    /// An empty book: no order yet. `id_floor` (the time, µs since 1970)
+    /// is where its route ids and order tags start.
+    pub fn new(settings: Settings, id_floor: u64) -> Self {
         Self {
             settings,
             order_id: String::new(),
@@ -149,7 +158,14 @@ impl Book {
             route_id: 0,
             paused: false,
             progress: None,
+            id_floor,
+            cancelled: false,
+            seen_ids: std::collections::VecDeque::new(),
         }
+    }
+
+    fn next_id(&self, current: u64) -> u64 {
+        current.saturating_add(1).max(self.id_floor)
     }
 
     /// The vehicle's settings the book was made with.
@@ -239,7 +255,7 @@ impl Book {
         let checks = self
             .addressed_to_us(&order.header.manufacturer, &order.header.serial_number)
             .and_then(|()| check::structure(&order))
-            .and_then(|()| check::capabilities(&order))
+            .and_then(|()| check::capabilities(&order, &self.settings.map_id))
             .and_then(|()| self.deviations(&order));
         if let Err(e) = checks {
             return self.reject(e);
@@ -269,6 +285,14 @@ impl Book {
                 // The same message again (the master resent it): ignored.
                 return Effects::default();
             }
+            if self.cancelled {
+                return self.reject(error(
+                    "orderUpdateError",
+                    ErrorLevel::Warning,
+                    format!("order {:?} was cancelled: send a new order", order.order_id),
+                    &refs,
+                ));
+            }
             let (end_id, end_seq) = self.base_end();
             if first.node_id != end_id || first.sequence_id != end_seq {
                 return self.reject(error(
@@ -285,6 +309,22 @@ impl Book {
         }
         if self.executing() {
             let (end_id, _) = self.base_end();
+            let base_left = self.nodes.iter().filter(|n| n.released).count();
+            let acting = self
+                .actions
+                .iter()
+                .any(|a| a.site != Site::Instant && !terminal(a.state.action_status));
+            if base_left > 0 || acting {
+                return self.reject(error(
+                    "orderError",
+                    ErrorLevel::Warning,
+                    format!(
+                        "order {:?} is still driving its base ({base_left} nodes left) or acting at a node: a new order is taken at its base end",
+                        self.order_id
+                    ),
+                    &refs,
+                ));
+            }
             if first.node_id != end_id {
                 return self.reject(error(
                     "orderError",
@@ -389,7 +429,7 @@ impl Book {
     fn accepted(&mut self) -> Effects {
         self.rejections.clear();
         self.warnings.clear();
-        self.route_id += 1;
+        self.route_id = self.next_id(self.route_id);
         Effects {
             route: true,
             state: true,
@@ -402,7 +442,8 @@ impl Book {
         let first = nodes.remove(0);
         self.order_id = order.order_id;
         self.order_update_id = order.order_update_id;
-        self.tag = tag_of(&self.order_id);
+        self.tag = self.next_id(self.tag);
+        self.cancelled = false;
         self.last_node_id = first.node_id;
         self.last_node_sequence_id = first.sequence_id;
         self.actions.retain(|a| a.site == Site::Instant);
@@ -501,13 +542,13 @@ impl Book {
             return effects;
         }
         for action in message.actions {
-            if self
-                .actions
-                .iter()
-                .any(|a| a.state.action_id == action.action_id)
-            {
+            if self.seen_ids.contains(&action.action_id) {
                 continue; // seen already: actions are idempotent by id
             }
+            if self.seen_ids.len() >= IDS_KEPT {
+                self.seen_ids.pop_front();
+            }
+            self.seen_ids.push_back(action.action_id.clone());
             let (status, until_standing) = match action.action_type.as_str() {
                 "startPause" => {
                     effects.route |= !self.paused;
@@ -582,7 +623,8 @@ impl Book {
                 a.state.result_description = Some("order cancelled".into());
             }
         }
-        self.route_id += 1;
+        self.route_id = self.next_id(self.route_id);
+        self.cancelled = true;
         true
     }
 
@@ -596,6 +638,18 @@ impl Book {
             .saturating_sub(INSTANT_KEPT);
         self.actions.retain(|a| {
             if excess > 0 && done(a) {
+                excess -= 1;
+                return false;
+            }
+            true
+        });
+        // Still running ones too, past a hard cap (a vehicle never seen
+        // standing must not grow the state without bound).
+        let instant = |a: &Tracked| a.site == Site::Instant;
+        let tracked = self.actions.iter().filter(|a| instant(a)).count();
+        let mut excess = tracked.saturating_sub(INSTANT_TRACKED);
+        self.actions.retain(|a| {
+            if excess > 0 && instant(a) {
                 excess -= 1;
                 return false;
             }
@@ -622,6 +676,9 @@ impl Book {
     /// The planner's progress; true when the state changed (a node passed,
     /// an action's status, a route found blocked).
     pub fn on_progress(&mut self, p: &RouteProgress) -> bool {
+        if p.route_id > self.route_id {
+            return self.lost(p.route_id);
+        }
         if p.route_id != self.route_id || p.order_tag != self.tag || self.route_id == 0 {
             return false; // an older route's, or another order's
         }
@@ -664,6 +721,33 @@ impl Book {
             );
             push_capped(&mut self.warnings, e);
         }
+        true
+    }
+
+    /// The planner follows a route newer than this book knows (the book
+    /// was lost or is stale): nobody tracks that route, so it is stopped
+    /// with a newer, empty one, and the fault reported.
+    fn lost(&mut self, planner_route: u64) -> bool {
+        self.nodes.clear();
+        self.edges.clear();
+        for a in &mut self.actions {
+            if !terminal(a.state.action_status) {
+                a.state.action_status = ActionStatus::Failed;
+            }
+        }
+        self.route_id = planner_route.saturating_add(1).max(self.id_floor);
+        self.cancelled = true;
+        push_capped(
+            &mut self.warnings,
+            error(
+                "orderStateLost",
+                ErrorLevel::Fatal,
+                format!(
+                    "the planner drove route {planner_route}, which this service's order book does not know (its book was lost): the vehicle is stopped; send a new order"
+                ),
+                &[("orderId", &self.order_id.clone())],
+            ),
+        );
         true
     }
 

@@ -8,6 +8,16 @@ use agv_shared::msg::ROUTE_CAPACITY;
 
 /// Most nodes an order may carry, base and horizon (the factsheet says so).
 pub const MAX_ORDER_NODES: usize = 256;
+/// Largest deviation accepted, m (a factory floor, not a continent; and
+/// it must survive the route's f32).
+pub const MAX_DEVIATION_M: f64 = 1000.0;
+/// Edge speed limits accepted, m/s: below the least, a limit would round
+/// away in the route's f32 or stall the vehicle; above the most it is no
+/// limit a factory sets.
+pub const MIN_EDGE_SPEED_MPS: f64 = 0.01;
+/// See [`MIN_EDGE_SPEED_MPS`].
+pub const MAX_EDGE_SPEED_MPS: f64 = 10.0;
+
 /// Most actions on one node.
 pub const MAX_NODE_ACTIONS: usize = 8;
 /// Longest `wait` a node may ask for, s.
@@ -47,6 +57,16 @@ fn validation(description: String, refs: &[(&str, &str)]) -> AgvError {
 pub fn structure(order: &Order) -> Result<(), AgvError> {
     let id = order.order_id.as_str();
     let order_ref = [("orderId", id)];
+    if !crate::vda::same_major(&order.header.version) {
+        return Err(validation(
+            format!(
+                "protocol version {:?}: this vehicle speaks {}",
+                order.header.version,
+                crate::vda::VERSION
+            ),
+            &[("version", &order.header.version)],
+        ));
+    }
     if order.order_id.is_empty() {
         return Err(validation("orderId is empty".into(), &order_ref));
     }
@@ -138,10 +158,12 @@ pub fn structure(order: &Order) -> Result<(), AgvError> {
                 &refs,
             ));
         }
-        let deviation_ok = |v: Option<f64>| v.is_none_or(|d| d.is_finite() && d >= 0.0);
+        let deviation_ok = |v: Option<f64>| {
+            v.is_none_or(|d| d.is_finite() && (0.0..=MAX_DEVIATION_M).contains(&d))
+        };
         if !deviation_ok(p.allowed_deviation_xy) || !deviation_ok(p.allowed_deviation_theta) {
             return Err(validation(
-                "allowedDeviationXY/Theta must be finite and not negative".into(),
+                format!("allowedDeviationXY/Theta must be within 0 to {MAX_DEVIATION_M}"),
                 &refs,
             ));
         }
@@ -175,10 +197,12 @@ pub fn structure(order: &Order) -> Result<(), AgvError> {
             ));
         }
         if let Some(v) = edge.max_speed
-            && !(v.is_finite() && v > 0.0)
+            && !(v.is_finite() && (MIN_EDGE_SPEED_MPS..=MAX_EDGE_SPEED_MPS).contains(&v))
         {
             return Err(validation(
-                format!("maxSpeed {v} is not a positive speed"),
+                format!(
+                    "maxSpeed {v} is not within {MIN_EDGE_SPEED_MPS} to {MAX_EDGE_SPEED_MPS} m/s"
+                ),
                 &refs,
             ));
         }
@@ -186,9 +210,25 @@ pub fn structure(order: &Order) -> Result<(), AgvError> {
     Ok(())
 }
 
-/// What the vehicle cannot do: fields it cannot use and actions it does
-/// not know (`orderError`, with the offending field or action).
-pub fn capabilities(order: &Order) -> Result<(), AgvError> {
+/// What the vehicle cannot do: fields it cannot use, a map it does not
+/// localise in, and actions it does not know (`orderError`, with the
+/// offending field or action).
+pub fn capabilities(order: &Order, map_id: &str) -> Result<(), AgvError> {
+    for node in &order.nodes {
+        if let Some(p) = &node.node_position
+            && p.map_id != map_id
+        {
+            return Err(error(
+                "orderError",
+                ErrorLevel::Warning,
+                format!(
+                    "mapId {:?}: this vehicle localises in map {map_id:?}",
+                    p.map_id
+                ),
+                &[("nodeId", &node.node_id), ("mapId", &p.map_id)],
+            ));
+        }
+    }
     for edge in &order.edges {
         let refs = [("edgeId", edge.edge_id.as_str())];
         for (field, given) in [

@@ -79,6 +79,8 @@ pub struct Link {
     thread: Option<JoinHandle<()>>,
     identity: Identity,
     dropped: u64,
+    /// Subscriptions still to be queued (retried until they are).
+    to_subscribe: Vec<Leaf>,
 }
 
 fn tls_config(security: &Security) -> Result<TlsConfiguration, LinkError> {
@@ -216,6 +218,7 @@ impl Link {
             thread: Some(thread),
             identity: identity.clone(),
             dropped: 0,
+            to_subscribe: Vec::new(),
         })
     }
 
@@ -225,17 +228,22 @@ impl Link {
     }
 
     /// Subscribes the vehicle's two inbound topics (after every connect:
-    /// the session is clean).
+    /// the session is clean). A subscription the full queue refuses is
+    /// tried again at every [`Self::retry`]: a vehicle that reports but
+    /// does not listen would miss a cancel.
     pub fn subscribe(&mut self) {
-        for leaf in [Leaf::Order, Leaf::InstantActions] {
-            if self
-                .client
-                .try_subscribe(self.identity.topic(leaf), QoS::AtMostOnce)
+        self.to_subscribe = vec![Leaf::Order, Leaf::InstantActions];
+        self.retry();
+    }
+
+    /// Queues the subscriptions still missing.
+    pub fn retry(&mut self) {
+        let (client, identity) = (&self.client, &self.identity);
+        self.to_subscribe.retain(|leaf| {
+            client
+                .try_subscribe(identity.topic(*leaf), QoS::AtMostOnce)
                 .is_err()
-            {
-                self.dropped += 1;
-            }
-        }
+        });
     }
 
     /// Queues `payload` on the vehicle's `leaf` topic; false (and counted)

@@ -30,6 +30,33 @@ const NAV_STALE_S: f64 = 2.0;
 /// Faster than this (m/s or rad/s) is driving.
 const MOVING: f64 = 0.02;
 
+/// The book is saved at least this often, s (its `saved` stamp tells a
+/// restarted service whether it is the order of a moment ago) ...
+pub const SAVE_EVERY_S: f64 = 5.0;
+/// ... and a saved book older than this is another run's, s.
+pub const SAVED_STALE_S: f64 = 30.0;
+
+/// What the service saves: the book, and the header ids per topic (a
+/// master control may drop messages whose id does not grow).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Saved {
+    /// When, ms since 1970.
+    pub saved_unix_ms: u64,
+    /// The next header id per topic.
+    pub header_ids: [u64; 6],
+    /// The book.
+    pub book: Book,
+}
+
+/// The book a service starts with.
+#[derive(Debug, Clone)]
+pub enum Loaded {
+    /// What a previous process saved a moment ago.
+    Saved(Box<Saved>),
+    /// A new book.
+    Fresh(Box<Book>),
+}
+
 /// What to send after a poll.
 #[derive(Debug, Default)]
 pub struct Outputs {
@@ -37,7 +64,8 @@ pub struct Outputs {
     pub mqtt: Vec<(Leaf, Vec<u8>)>,
     /// The route for the planner, when it changed (or is due again).
     pub route: Option<Box<Route>>,
-    /// The book, to persist, when it changed.
+    /// The book to save ([`Saved`] as JSON), when it changed or is due;
+    /// confirm with [`FleetNode::saved`].
     pub book: Option<String>,
 }
 
@@ -55,7 +83,10 @@ pub struct FleetNode {
     route_due: bool,
     last_state: Option<(String, f64)>,
     last_visualization: f64,
-    persisted: Option<Book>,
+    /// The book last saved, and when (wall s).
+    persisted: Option<(Book, f64)>,
+    /// The book handed out to be saved, not yet confirmed.
+    saving: Option<Book>,
 }
 
 fn leaf_index(leaf: Leaf) -> usize {
@@ -70,17 +101,23 @@ fn leaf_index(leaf: Leaf) -> usize {
 }
 
 impl FleetNode {
-    /// A node with `book` (new, or the one a previous process persisted).
-    pub fn new(book: Book, identity: Identity, vehicle: factsheet::Vehicle) -> Self {
+    /// A node with a new book, or the one a previous process saved.
+    pub fn new(loaded: Loaded, identity: Identity, vehicle: factsheet::Vehicle) -> Self {
+        let (book, header_ids) = match loaded {
+            Loaded::Saved(s) => (s.book, s.header_ids),
+            Loaded::Fresh(fresh) => (*fresh, [0; 6]),
+        };
         Self {
-            persisted: Some(book.clone()),
+            persisted: None,
+            saving: None,
             // A route held is published again: the planner's history then
-            // has it even if the planner restarts while this one did.
+            // has it even if the planner restarts while this one did (an
+            // older one than the planner's own is refused by the planner).
             route_due: book.route_id() != 0,
             book,
             identity,
             vehicle,
-            header_ids: [0; 6],
+            header_ids,
             pose: None,
             nav: None,
             wheels: None,
@@ -176,11 +213,28 @@ impl FleetNode {
 
     fn vehicle(&self, wall_s: f64) -> book::Vehicle {
         let view = self.view(wall_s);
+        // Unknown motion is not standing: a cancel or pause finishes only
+        // once the vehicle is seen still, by the fused pose or, without
+        // one, by the wheel loop's own speeds.
+        let standing = match view.velocity {
+            Some(_) => !view.driving,
+            None => self.wheels.is_some_and(|w| {
+                w.v_mps.is_finite()
+                    && w.omega_radps.is_finite()
+                    && f64::from(w.v_mps).abs() <= MOVING
+                    && f64::from(w.omega_radps).abs() <= MOVING
+            }),
+        };
         book::Vehicle {
             position: view.pose.map(|[x, y, _]| [x, y]),
-            // Unknown motion is not standing: a cancel or pause finishes
-            // only once the vehicle is seen still.
-            standing: view.velocity.is_some() && !view.driving,
+            standing,
+        }
+    }
+
+    /// The book handed out by the last poll was saved.
+    pub fn saved(&mut self, wall_s: f64) {
+        if let Some(book) = self.saving.take() {
+            self.persisted = Some((book, wall_s));
         }
     }
 
@@ -209,17 +263,27 @@ impl FleetNode {
     }
 
     /// What is due at wall time `wall_s` (`timestamp`: the same as ISO
-    /// 8601) and run-clock time `run_ns` (the route's stamp).
-    pub fn poll(&mut self, wall_s: f64, timestamp: &str, run_ns: u64) -> Outputs {
+    /// 8601; `unix_ms`: the same since 1970) and run-clock time `run_ns`
+    /// (the route's stamp).
+    pub fn poll(&mut self, wall_s: f64, timestamp: &str, unix_ms: u64, run_ns: u64) -> Outputs {
         let mut out = Outputs::default();
         let vehicle = self.vehicle(wall_s);
         self.book.settle(&vehicle);
         if std::mem::take(&mut self.effects.route) || std::mem::take(&mut self.route_due) {
             out.route = Some(Box::new(self.book.route(run_ns)));
         }
-        if self.persisted.as_ref() != Some(&self.book) {
-            out.book = serde_json::to_string(&self.book).ok();
-            self.persisted = Some(self.book.clone());
+        let due = match &self.persisted {
+            Some((book, at)) => *book != self.book || wall_s - at >= SAVE_EVERY_S,
+            None => true,
+        };
+        if due {
+            let saved = Saved {
+                saved_unix_ms: unix_ms,
+                header_ids: self.header_ids,
+                book: self.book.clone(),
+            };
+            out.book = serde_json::to_string(&saved).ok();
+            self.saving = Some(saved.book);
         }
         if !self.connected {
             return out;

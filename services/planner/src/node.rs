@@ -116,7 +116,14 @@ impl PlannerNode {
     /// given, routes decide: goals are ignored, and a cancelled route
     /// leaves the vehicle standing, not driving back to an old goal.
     pub fn on_route(&mut self, route: &Route) -> Result<(), BadRoute> {
-        self.route.on_route(route)
+        let before = self.route.progress(0).route_id;
+        self.route.on_route(route)?;
+        if self.route.progress(0).route_id != before {
+            // A new route: its legs start afresh, even towards a point the
+            // planner arrived at or found unreachable before.
+            self.planner.forget_goal();
+        }
+        Ok(())
     }
 
     /// How far along its route the vehicle is.

@@ -125,11 +125,15 @@ pub struct Inputs<'a> {
 /// How the goal is driven to when it is one node of a route.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Leg {
-    /// The goal is passed through, not stopped at: no braking to arrive
-    /// (the route follower moves on before the vehicle gets there).
+    /// The goal is passed through, not stopped at (the route follower
+    /// moves on before the vehicle gets there).
     pub pass_through: bool,
     /// The edge's speed limit, m/s (the vehicle's cruise speed when none).
     pub max_speed_mps: Option<f64>,
+    /// How far the route goes on beyond the goal to where the vehicle must
+    /// stop, m (0: it stops at the goal): braking to arrive counts it, so a
+    /// short last edge after a node passed at speed is not overshot.
+    pub beyond_m: f64,
 }
 
 /// Why the planner holds the vehicle.
@@ -272,6 +276,13 @@ impl Planner {
         &self.config
     }
 
+    /// Forgets the goal: the next cycle starts towards its goal afresh
+    /// (arrival, unreachability and tangent bug's memory reset), even if it
+    /// is the same point.
+    pub fn forget_goal(&mut self) {
+        self.goal = None;
+    }
+
     /// The static points of the last cycle (world, beam order).
     pub fn static_points(&self) -> &[[f64; 2]] {
         &self.points
@@ -375,10 +386,12 @@ impl Planner {
             return Decision::stop(MissionState::Unreachable, None);
         }
         // Brake to arrive: v^2 = 2 a d, aiming inside the tolerance.
-        let approach = match inputs.leg.pass_through {
-            true => f64::INFINITY,
-            false => (2.0 * cfg.policy.decel_mps2 * (to_goal - 0.5 * tolerance).max(0.0)).sqrt(),
+        let beyond = match inputs.leg.beyond_m.is_finite() {
+            true => inputs.leg.beyond_m.max(0.0),
+            false => 0.0,
         };
+        let approach =
+            (2.0 * cfg.policy.decel_mps2 * (to_goal + beyond - 0.5 * tolerance).max(0.0)).sqrt();
         let limit = inputs
             .leg
             .max_speed_mps

@@ -39,6 +39,14 @@ pub enum BadRoute {
         /// The node's index.
         index: usize,
     },
+    /// Older than the route held (a stale republish): route ids only grow.
+    #[error("route {route_id} is older than the route held ({held})")]
+    Stale {
+        /// The route.
+        route_id: u64,
+        /// The route held.
+        held: u64,
+    },
     /// More nodes than the route holds.
     #[error("route {route_id}: {count} nodes, at most {ROUTE_CAPACITY}")]
     Count {
@@ -97,6 +105,12 @@ impl RouteFollower {
             self.route.paused = route.paused;
             return Ok(());
         }
+        if route.route_id < self.route.route_id {
+            return Err(BadRoute::Stale {
+                route_id: route.route_id,
+                held: self.route.route_id,
+            });
+        }
         let same_order = self.engaged() && route.order_tag == self.route.order_tag;
         let passed = match same_order {
             true => self.passed_sequence_id.max(route.passed_sequence_id),
@@ -130,6 +144,20 @@ impl RouteFollower {
 
     fn current(&self) -> Option<&RouteNode> {
         self.route.nodes().get(self.next)
+    }
+
+    /// Path length from the current node (passed through) to the next
+    /// one stopped at: one with a hold, or the last.
+    fn to_next_stop(&self) -> f64 {
+        let nodes = &self.route.nodes()[self.next.min(self.route.nodes().len())..];
+        let mut length = 0.0;
+        for pair in nodes.windows(2) {
+            length += dist([pair[0].x_m, pair[0].y_m], [pair[1].x_m, pair[1].y_m]);
+            if pair[1].hold_s > 0.0 {
+                break;
+            }
+        }
+        length
     }
 
     fn is_last(&self) -> bool {
@@ -185,6 +213,7 @@ impl RouteFollower {
                     pass_through: !stops,
                     max_speed_mps: (node.max_speed_mps > 0.0)
                         .then_some(f64::from(node.max_speed_mps)),
+                    beyond_m: if stops { 0.0 } else { self.to_next_stop() },
                 };
                 return Follow::Drive(goal, leg);
             }

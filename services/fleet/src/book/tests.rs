@@ -6,6 +6,7 @@ fn settings() -> Settings {
         manufacturer: "agv-rs".into(),
         serial_number: "AGV-1".into(),
         default_deviation_m: 0.25,
+        map_id: "world".into(),
     }
 }
 
@@ -25,7 +26,7 @@ fn node(id: &str, seq: u64, x: f64, y: f64, released: bool) -> Node {
             theta: None,
             allowed_deviation_xy: Some(0.3),
             allowed_deviation_theta: None,
-            map_id: "hall".into(),
+            map_id: "world".into(),
             map_description: None,
         }),
         actions: Vec::new(),
@@ -103,7 +104,7 @@ fn error_types(book: &Book) -> Vec<String> {
 
 #[test]
 fn an_order_is_driven_as_its_base_and_never_into_the_horizon() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     let fx = book.on_order(with_horizon(), &AT_A);
     assert!(fx.route && fx.state, "{fx:?}");
     assert!(book.errors().is_empty(), "{:?}", book.errors());
@@ -137,7 +138,7 @@ fn an_order_is_driven_as_its_base_and_never_into_the_horizon() {
 
 #[test]
 fn an_update_releases_the_horizon_stitched_at_the_base_end() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(with_horizon(), &AT_A);
     book.on_progress(&progress(&book, 2, 4, RouteStatus::Driving));
     let update = order(
@@ -175,7 +176,7 @@ fn an_update_releases_the_horizon_stitched_at_the_base_end() {
 
 #[test]
 fn updates_that_do_not_continue_the_base_are_refused() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(with_horizon(), &AT_A);
     let before = book.route(0);
     // Starts at b, not at the base end c.
@@ -188,7 +189,7 @@ fn updates_that_do_not_continue_the_base_are_refused() {
     assert_eq!(error_types(&book), ["orderUpdateError"]);
     assert_eq!(book.route(0), before, "the order goes on unchanged");
     // An update older than the current one.
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(order("o1", 5, with_horizon().nodes), &AT_A);
     assert!(
         !book
@@ -201,7 +202,7 @@ fn updates_that_do_not_continue_the_base_are_refused() {
 
 #[test]
 fn a_new_order_needs_the_vehicle_at_its_first_node() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     let far = Vehicle {
         position: Some([3.0, 0.0]),
         standing: true,
@@ -228,7 +229,7 @@ fn a_new_order_needs_the_vehicle_at_its_first_node() {
 
 #[test]
 fn a_new_order_while_one_runs_must_start_at_its_base_end() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(with_horizon(), &AT_A);
     let elsewhere = order(
         "o2",
@@ -238,6 +239,7 @@ fn a_new_order_while_one_runs_must_start_at_its_base_end() {
     assert!(!book.on_order(elsewhere, &AT_A).route);
     assert_eq!(error_types(&book), ["orderError"]);
     assert_eq!(book.order_id(), "o1");
+    book.on_progress(&progress(&book, 4, 4, RouteStatus::Done));
     let from_end = order(
         "o2",
         0,
@@ -304,7 +306,7 @@ fn malformed_orders_are_validation_errors_naming_the_fault() {
         ),
     ];
     for (o, needle) in cases {
-        let mut book = Book::new(settings());
+        let mut book = Book::new(settings(), 1);
         assert!(!book.on_order(o, &AT_A).route, "{needle}");
         let e = &book.errors()[0];
         assert_eq!(e.error_type, "validationError", "{needle}: {e:?}");
@@ -313,10 +315,10 @@ fn malformed_orders_are_validation_errors_naming_the_fault() {
     }
     let mut o = with_horizon();
     o.edges[1].start_node_id = "a".into();
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(o, &AT_A);
     assert_eq!(error_types(&book), ["validationError"]);
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order_bytes(br#"{"orderId": "o"}"#, &AT_A);
     book.on_order_bytes(b"\xff not json", &AT_A);
     assert_eq!(error_types(&book), ["validationError", "validationError"]);
@@ -325,7 +327,7 @@ fn malformed_orders_are_validation_errors_naming_the_fault() {
 
 #[test]
 fn orders_for_another_vehicle_are_refused() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     let mut o = with_horizon();
     o.header.serial_number = "AGV-2".into();
     assert!(!book.on_order(o, &AT_A).route);
@@ -354,7 +356,7 @@ fn unsupported_actions_and_fields_are_order_errors() {
         action_type: "pick".into(),
         ..wait("p1", 1.into())
     });
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(o, &AT_A);
     let e = &book.errors()[0];
     assert_eq!(e.error_type, "orderError");
@@ -369,18 +371,18 @@ fn unsupported_actions_and_fields_are_order_errors() {
     ] {
         let mut o = with_horizon();
         o.nodes[1].actions.push(wait("w", bad));
-        let mut book = Book::new(settings());
+        let mut book = Book::new(settings(), 1);
         assert!(!book.on_order(o, &AT_A).route);
         assert_eq!(error_types(&book), ["orderError"]);
     }
     let mut o = with_horizon();
     o.edges[0].trajectory = Some(serde_json::json!({"degree": 1}));
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(o, &AT_A);
     assert_eq!(error_types(&book), ["orderError"]);
     let mut o = with_horizon();
     o.edges[0].actions.push(wait("w", 1.into()));
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(o, &AT_A);
     assert_eq!(error_types(&book), ["orderError"]);
 }
@@ -390,7 +392,7 @@ fn a_wait_holds_at_its_node_and_finishes_after() {
     let mut o = with_horizon();
     o.nodes[1].actions.push(wait("w1", 2.5.into()));
     o.edges[0].max_speed = Some(0.2);
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     assert!(book.on_order(o, &AT_A).route, "{:?}", book.errors());
     let route = book.route(0);
     assert_eq!(route.nodes()[0].hold_s, 2.5);
@@ -406,7 +408,7 @@ fn a_wait_holds_at_its_node_and_finishes_after() {
 
 #[test]
 fn an_unreachable_node_is_a_no_route_error() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(with_horizon(), &AT_A);
     book.on_progress(&progress(&book, 0, 2, RouteStatus::Unreachable));
     let e = &book.errors()[0];
@@ -414,7 +416,7 @@ fn an_unreachable_node_is_a_no_route_error() {
     assert!(format!("{e:?}").contains("\"b\""), "{e:?}");
     // Progress of another route is not this one's.
     let mut stale = progress(&book, 4, 4, RouteStatus::Done);
-    stale.route_id += 5;
+    stale.order_tag += 5;
     assert!(!book.on_progress(&stale));
     assert_eq!(book.last_node(), ("a", 0));
 }
@@ -444,7 +446,7 @@ fn status_of(book: &Book, id: &str) -> Option<ActionStatus> {
 
 #[test]
 fn pause_holds_the_route_and_finishes_once_standing() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(with_horizon(), &AT_A);
     let driving = Vehicle {
         position: Some([1.0, 0.0]),
@@ -474,7 +476,7 @@ fn pause_holds_the_route_and_finishes_once_standing() {
 fn cancel_stops_clears_the_order_and_keeps_its_id() {
     let mut o = with_horizon();
     o.nodes[2].actions.push(wait("w", 1.into()));
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(o, &AT_A);
     let driving = Vehicle {
         position: Some([1.0, 0.0]),
@@ -497,7 +499,7 @@ fn cancel_stops_clears_the_order_and_keeps_its_id() {
 
 #[test]
 fn unknown_instant_actions_fail_with_an_error() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     let fx = book.on_instant(
         instant(&[
             ("liftForks", "l1"),
@@ -515,7 +517,7 @@ fn unknown_instant_actions_fail_with_an_error() {
 
 #[test]
 fn the_book_survives_a_round_trip_through_json() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     book.on_order(with_horizon(), &AT_A);
     book.on_progress(&progress(&book, 2, 4, RouteStatus::Driving));
     let text = serde_json::to_string(&book).expect("serialise");
@@ -525,7 +527,7 @@ fn the_book_survives_a_round_trip_through_json() {
 
 #[test]
 fn a_flood_of_bad_messages_keeps_the_state_bounded() {
-    let mut book = Book::new(settings());
+    let mut book = Book::new(settings(), 1);
     for i in 0..200 {
         book.on_instant_bytes(format!("{{\"bad\": {i}}}").as_bytes(), &AT_A);
         book.on_order_bytes(format!("[{i}]").as_bytes(), &AT_A);
@@ -546,4 +548,100 @@ fn a_flood_of_bad_messages_keeps_the_state_bounded() {
             .all(|a| !a.action_id.starts_with('s')),
         "refused whole"
     );
+}
+
+#[test]
+fn another_map_another_major_version_and_unkeepable_numbers_are_refused() {
+    let mut o = with_horizon();
+    o.nodes[2].node_position.as_mut().expect("position").map_id = "hall-2".into();
+    let mut book = Book::new(settings(), 1);
+    assert!(!book.on_order(o, &AT_A).route);
+    assert_eq!(error_types(&book), ["orderError"]);
+    let mut o = with_horizon();
+    o.header.version = "3.0.0".into();
+    let mut book = Book::new(settings(), 1);
+    assert!(!book.on_order(o, &AT_A).route);
+    assert_eq!(error_types(&book), ["validationError"]);
+    for speed in [1e-46, 0.0, -1.0, 1e39, f64::NAN] {
+        let mut o = with_horizon();
+        o.edges[0].max_speed = Some(speed);
+        let mut book = Book::new(settings(), 1);
+        assert!(!book.on_order(o, &AT_A).route, "maxSpeed {speed}");
+        assert_eq!(error_types(&book), ["validationError"], "maxSpeed {speed}");
+    }
+    let mut o = with_horizon();
+    o.nodes[1]
+        .node_position
+        .as_mut()
+        .expect("position")
+        .allowed_deviation_xy = Some(1e39);
+    let mut book = Book::new(settings(), 1);
+    assert!(!book.on_order(o, &AT_A).route);
+}
+
+#[test]
+fn a_new_order_is_refused_while_the_base_is_still_being_driven() {
+    let mut book = Book::new(settings(), 1);
+    book.on_order(with_horizon(), &AT_A);
+    let before = book.route(0);
+    // o2 starts at the base end c, but the vehicle is still between a and b.
+    let o2 = order(
+        "o2",
+        0,
+        vec![node("c", 0, 5.0, 5.0, true), node("z", 2, 9.0, 9.0, true)],
+    );
+    assert!(!book.on_order(o2.clone(), &AT_A).route);
+    assert_eq!(error_types(&book), ["orderError"]);
+    assert_eq!(book.route(0), before, "the base is driven on, not replaced");
+    // At the base end (only the horizon left): taken.
+    book.on_progress(&progress(&book, 4, 4, RouteStatus::Done));
+    assert!(book.on_order(o2, &AT_A).route);
+}
+
+#[test]
+fn a_cancelled_order_is_not_resumed_by_an_update() {
+    let mut book = Book::new(settings(), 1);
+    book.on_order(with_horizon(), &AT_A);
+    book.on_progress(&progress(&book, 4, 4, RouteStatus::Done));
+    book.on_instant(instant(&[("cancelOrder", "c1")]), &AT_A);
+    let update = order(
+        "o1",
+        1,
+        vec![node("c", 4, 5.0, 5.0, true), node("d", 6, 0.0, 5.0, true)],
+    );
+    assert!(!book.on_order(update, &AT_A).route);
+    assert_eq!(error_types(&book), ["orderUpdateError"]);
+    assert_eq!(book.route(0).node_count, 0);
+}
+
+#[test]
+fn a_route_the_book_does_not_know_is_stopped_and_reported() {
+    // A new book (its file lost) while the planner drives an old route.
+    let mut book = Book::new(settings(), 1_000);
+    let old = RouteProgress {
+        route_id: 900,
+        order_tag: 900,
+        status: RouteStatus::Driving.into(),
+        ..RouteProgress::default()
+    };
+    assert!(book.on_progress(&old));
+    let route = book.route(0);
+    assert_eq!(route.node_count, 0, "stop");
+    assert!(
+        route.route_id > 900,
+        "newer than the planner's: {}",
+        route.route_id
+    );
+    assert_eq!(book.errors()[0].error_type, "orderStateLost");
+    assert_eq!(book.errors()[0].error_level, ErrorLevel::Fatal);
+}
+
+#[test]
+fn a_new_book_takes_ids_newer_than_an_older_books() {
+    let mut old = Book::new(settings(), 1_000);
+    old.on_order(with_horizon(), &AT_A);
+    let mut new = Book::new(settings(), 2_000);
+    new.on_order(with_horizon(), &AT_A);
+    assert!(new.route(0).route_id > old.route(0).route_id);
+    assert_ne!(new.route(0).order_tag, old.route(0).order_tag);
 }

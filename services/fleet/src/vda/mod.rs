@@ -38,4 +38,4 @@ pub use state::{
 };
 pub use visualization::Visualization;
 
-pub use protocol::{Leaf, MAJOR, VERSION, topic};
+pub use protocol::{Leaf, MAJOR, VERSION, same_major, topic};

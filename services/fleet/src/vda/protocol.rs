@@ -8,6 +8,11 @@ pub const VERSION: &str = "2.1.0";
 /// The major version as it appears in the topic (`uagv/v2/...`).
 pub const MAJOR: &str = "v2";
 
+/// Whether `version` ("2.1.0", "2.0.0") is of the major version spoken.
+pub fn same_major(version: &str) -> bool {
+    version.split('.').next() == VERSION.split('.').next()
+}
+
 /// The last topic level: which message travels on the topic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Leaf {

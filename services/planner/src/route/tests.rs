@@ -219,3 +219,49 @@ fn an_edge_speed_limit_reaches_the_planner() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn an_older_route_never_replaces_a_newer_one() {
+    let mut f = RouteFollower::default();
+    f.on_route(&route(5, 7, 0, &[node(0, 0.0, 0.0), node(2, 5.0, 0.0)]))
+        .expect("valid");
+    // A cancel (empty, newer) ...
+    f.on_route(&route(6, 7, 0, &[])).expect("valid");
+    // ... is not undone by the old route sent again.
+    let stale = route(5, 7, 0, &[node(0, 0.0, 0.0), node(2, 5.0, 0.0)]);
+    assert_eq!(
+        f.on_route(&stale),
+        Err(BadRoute::Stale {
+            route_id: 5,
+            held: 6
+        })
+    );
+    assert_eq!(
+        f.follow(Some([0.0, 0.0]), S),
+        Follow::Stop(RouteStatus::Idle)
+    );
+}
+
+#[test]
+fn braking_counts_the_way_to_the_next_stop() {
+    let mut f = RouteFollower::default();
+    let mut held = node(4, 5.0, 1.0);
+    held.hold_s = 1.0;
+    let nodes = [
+        node(0, 0.0, 0.0),
+        node(2, 5.0, 0.0),
+        held,
+        node(6, 9.0, 1.0),
+    ];
+    f.on_route(&route(1, 7, 0, &nodes)).expect("valid");
+    match f.follow(Some([0.0, 0.0]), S) {
+        // Passing (5, 0), then 1 m on to the held node: brake for that.
+        Follow::Drive(_, leg) => assert!((leg.beyond_m - 1.0).abs() < 1e-9, "{leg:?}"),
+        other => panic!("{other:?}"),
+    }
+    let _ = f.follow(Some([4.9, 0.0]), S);
+    match f.follow(Some([4.9, 0.0]), S) {
+        Follow::Drive(g, leg) => assert_eq!((g.x_m, leg.beyond_m), (5.0, 0.0), "stopped at"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -194,6 +194,22 @@ fn tls_with_a_client_certificate_connects_and_a_foreign_ca_is_refused() {
     assert!(domain.leftovers().is_empty(), "{:?}", domain.leftovers());
 }
 
+/// `agv <argv>` exits 1, its error names `needle` and never says `never`.
+fn exit_1_naming(domain: &TestDomain, argv: &[&str], needle: &str, never: &str) {
+    let out = domain.run(argv);
+    assert_eq!(out.status.code(), Some(1), "{argv:?}: {}", out.stderr);
+    assert!(
+        out.stderr.contains(needle),
+        "{argv:?} names {needle}: {}",
+        out.stderr
+    );
+    assert!(
+        !out.stderr.contains(never),
+        "{argv:?} says {never:?}: {}",
+        out.stderr
+    );
+}
+
 #[test]
 fn a_fleet_launch_refuses_bad_broker_input_and_starts_nothing() {
     let domain = TestDomain::new("fleet-bad-input");
@@ -252,18 +268,7 @@ fn a_fleet_launch_refuses_bad_broker_input_and_starts_nothing() {
         );
         let mut full = vec!["launch", &file, "--scenario", &scenario];
         full.extend(args.iter());
-        let out = domain.run(&full);
-        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", out.stderr);
-        assert!(
-            out.stderr.contains(needle),
-            "{args:?} names {needle}: {}",
-            out.stderr
-        );
-        assert!(
-            !out.stderr.contains("started"),
-            "{args:?} started something: {}",
-            out.stderr
-        );
+        exit_1_naming(&domain, &full, needle, "panicked");
     }
     assert!(domain.leftovers().is_empty(), "{:?}", domain.leftovers());
 }
@@ -326,18 +331,7 @@ fn bad_credentials_and_tls_files_are_refused_without_quoting_them() {
             "s",
         ];
         full.extend(args.iter());
-        let out = domain.run(&full);
-        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", out.stderr);
-        assert!(
-            out.stderr.contains(needle),
-            "{args:?} names {needle}: {}",
-            out.stderr
-        );
-        assert!(
-            !out.stderr.contains("hunter2"),
-            "a secret was quoted: {}",
-            out.stderr
-        );
+        exit_1_naming(&domain, &full, needle, "hunter2");
     }
     assert!(domain.leftovers().is_empty(), "{:?}", domain.leftovers());
 }

@@ -11,15 +11,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use agv_fleet::vda::{
-    ActionScope, ActionState, ActionStatus, AgvAction, AgvActionParameter, AgvClass, AgvError,
-    AgvGeometry, AgvKinematic, AgvPosition, BatteryState, BlockingType, Connection,
-    ConnectionState, EStop, EdgeState, Envelope2d, ErrorLevel, ErrorReference, Factsheet, Header,
-    InfoLevel, InfoReference, Information, InstantActions, Load, LoadDimensions, LoadSpecification,
-    LocalizationType, Map, MapStatus, MaxArrayLens, MaxStringLens, NavigationType, NodePosition,
-    NodeState, OperatingMode, OptionalParameter, Order, PhysicalParameters, PolygonPoint,
-    ProtocolFeatures, ProtocolLimits, SafetyState, State, Support, Timing, TypeSpecification,
-    ValueDataType, VehicleConfig, Velocity, VersionInfo, Visualization, WheelDefinition,
-    WheelPosition, WheelType, time,
+    ActionScope, ActionState, ActionStatus, AgvClass, AgvError, AgvKinematic, AgvPosition,
+    BatteryState, BlockingType, Connection, ConnectionState, EStop, EdgeState, ErrorLevel,
+    ErrorReference, Factsheet, Header, InfoLevel, InfoReference, Information, InstantActions, Load,
+    LoadDimensions, LocalizationType, Map, MapStatus, NavigationType, NodePosition, NodeState,
+    OperatingMode, Order, SafetyState, State, Support, ValueDataType, Velocity, Visualization,
+    WheelType, time,
 };
 use serde::Serialize;
 use serde_json::{Value, json};
@@ -255,121 +252,19 @@ fn idle_state() -> State {
     }
 }
 
-fn instant(action_type: &str, description: &str) -> AgvAction {
-    AgvAction {
-        action_type: action_type.into(),
-        action_description: Some(description.into()),
-        action_scopes: vec![ActionScope::Instant],
-        action_parameters: None,
-        result_description: None,
-        blocking_types: None,
-    }
-}
-
+/// The factsheet the service sends, built from the thesis vehicle's
+/// figures.
 fn factsheet() -> Factsheet {
-    let wheel = |y: f64| WheelDefinition {
-        wheel_type: WheelType::Drive,
-        is_active_driven: true,
-        is_active_steered: false,
-        position: WheelPosition {
-            x: 0.0,
-            y,
-            theta: None,
-        },
-        diameter: 0.2,
-        width: 0.05,
-        center_displacement: None,
-        constraints: None,
+    let vehicle = agv_fleet::factsheet::Vehicle {
+        length_m: 1.0,
+        width_m: 0.6,
+        speed_max_mps: 0.5,
+        accel_mps2: 0.125,
+        decel_mps2: 0.5,
+        wheel_radius_m: 0.075,
+        track_m: 0.6,
     };
-    Factsheet {
-        header: header(1),
-        type_specification: TypeSpecification {
-            series_name: "agv-rs".into(),
-            series_description: Some("differential-drive research AGV".into()),
-            agv_kinematic: AgvKinematic::Diff,
-            agv_class: AgvClass::Carrier,
-            max_load_mass: 150.0,
-            localization_types: vec![LocalizationType::Reflector],
-            navigation_types: vec![NavigationType::Autonomous],
-        },
-        physical_parameters: PhysicalParameters {
-            speed_min: 0.0,
-            speed_max: 1.2,
-            acceleration_max: 0.5,
-            deceleration_max: 1.0,
-            height_min: None,
-            height_max: 0.6,
-            width: 0.6,
-            length: 0.9,
-        },
-        protocol_limits: ProtocolLimits {
-            max_string_lens: MaxStringLens {
-                id_len: Some(64),
-                ..MaxStringLens::default()
-            },
-            max_array_lens: MaxArrayLens {
-                order_nodes: Some(256),
-                order_edges: Some(255),
-                actions_parameters: Some(8),
-                ..MaxArrayLens::default()
-            },
-            timing: Timing {
-                min_order_interval: 0.5,
-                min_state_interval: 0.1,
-                default_state_interval: Some(30.0),
-                visualization_interval: Some(0.2),
-            },
-        },
-        protocol_features: ProtocolFeatures {
-            optional_parameters: vec![OptionalParameter {
-                parameter: "order.nodes.nodePosition".into(),
-                support: Support::Required,
-                description: Some("the planner needs positions".into()),
-            }],
-            agv_actions: vec![
-                instant("startPause", "pause driving and actions"),
-                instant("stopPause", "resume after startPause"),
-                instant("cancelOrder", "stop and drop the current order"),
-                instant("stateRequest", "publish a state now"),
-                instant("factsheetRequest", "publish this factsheet"),
-                AgvAction {
-                    action_type: "wait".into(),
-                    action_description: Some("stand still for a while".into()),
-                    action_scopes: vec![ActionScope::Instant, ActionScope::Node],
-                    action_parameters: Some(vec![AgvActionParameter {
-                        key: "duration".into(),
-                        value_data_type: ValueDataType::Number,
-                        description: Some("seconds".into()),
-                        is_optional: Some(false),
-                    }]),
-                    result_description: None,
-                    blocking_types: None,
-                },
-            ],
-        },
-        agv_geometry: AgvGeometry {
-            wheel_definitions: Some(vec![wheel(0.25), wheel(-0.25)]),
-            envelopes2d: Some(vec![Envelope2d {
-                set: "base".into(),
-                polygon_points: vec![
-                    PolygonPoint { x: 0.45, y: 0.3 },
-                    PolygonPoint { x: -0.45, y: 0.3 },
-                    PolygonPoint { x: -0.45, y: -0.3 },
-                    PolygonPoint { x: 0.45, y: -0.3 },
-                ],
-                description: None,
-            }]),
-            envelopes3d: None,
-        },
-        load_specification: LoadSpecification::default(),
-        vehicle_config: Some(VehicleConfig {
-            versions: Some(vec![VersionInfo {
-                key: "agv-fleet".into(),
-                value: env!("CARGO_PKG_VERSION").into(),
-            }]),
-            network: None,
-        }),
-    }
+    agv_fleet::factsheet::factsheet(&vehicle, header(1), 30.0, 0.1)
 }
 
 /// A realistic order: two released nodes joined by a released edge, then a
@@ -604,10 +499,7 @@ fn factsheet_is_schema_valid() {
         ]
     );
     assert_eq!(json["protocolLimits"]["maxArrayLens"]["order.nodes"], 256);
-    assert_eq!(
-        json["protocolLimits"]["maxArrayLens"]["actions.actionsParameters"],
-        8
-    );
+    assert_eq!(json["protocolLimits"]["maxArrayLens"]["node.actions"], 8);
     let back: Factsheet = serde_json::from_value(json).unwrap();
     assert_eq!(back, factsheet);
 }

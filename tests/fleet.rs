@@ -65,6 +65,7 @@ fn refused(
     at: (f64, f64),
     what: &str,
     (error_type, says): (&str, &str),
+    held: &str,
     send: impl FnOnce(&mut Master),
 ) {
     let from = master.mark();
@@ -82,7 +83,7 @@ fn refused(
             .as_array()
             .is_some_and(|a| a.iter().any(this_one))
     });
-    assert_eq!(s["orderId"], "", "{what}: not taken over: {s}");
+    assert_eq!(s["orderId"], held, "{what}: not taken over: {s}");
     assert!(
         s["nodeStates"].as_array().unwrap().is_empty(),
         "{what}: {s}"
@@ -134,6 +135,7 @@ fn orders_drive_the_base_stitch_updates_wait_pause_and_cancel() {
         start,
         "another vehicle's order",
         ("validationError", "AGV-8"),
+        "",
         |m| {
             let mut o = order(
                 "x1",
@@ -155,6 +157,7 @@ fn orders_drive_the_base_stitch_updates_wait_pause_and_cancel() {
         start,
         "sequence ids 0, 4",
         ("validationError", "sequenceId 4 where 2"),
+        "",
         |m| {
             m.order(order(
                 "x2",
@@ -168,6 +171,7 @@ fn orders_drive_the_base_stitch_updates_wait_pause_and_cancel() {
         start,
         "not JSON",
         ("validationError", "not a valid VDA 5050"),
+        "",
         |m| m.order_bytes(b"{\"orderId\": "),
     );
     refused(
@@ -175,6 +179,7 @@ fn orders_drive_the_base_stitch_updates_wait_pause_and_cancel() {
         start,
         "a first node 4 m away",
         ("orderError", "4.00 m from the first node"),
+        "",
         |m| {
             m.order(order(
                 "x3",
@@ -188,6 +193,7 @@ fn orders_drive_the_base_stitch_updates_wait_pause_and_cancel() {
         start,
         "an action it cannot do",
         ("orderError", "\"pick\" is not supported"),
+        "",
         |m| {
             let mut b = node("b", 2, 2.0, 0.0, true);
             b["actions"] =
@@ -277,7 +283,7 @@ fn orders_drive_the_base_stitch_updates_wait_pause_and_cancel() {
         dist(position(&s).unwrap(), 8.0, -2.0) <= DEVIATION + REPORT_SLACK,
         "{s}"
     );
-    let (i, s) = master.state(i, "o1 complete at e", |s| {
+    let (_, s) = master.state(i, "o1 complete at e", |s| {
         last_node(s) == "e"
             && s["driving"] == false
             && s["nodeStates"].as_array().unwrap().is_empty()
@@ -285,6 +291,23 @@ fn orders_drive_the_base_stitch_updates_wait_pause_and_cancel() {
     assert_eq!(action_status(&s, "wait-d").as_deref(), Some("FINISHED"));
     assert_eq!(s["orderUpdateId"], 1);
     assert!(dist(position(&s).unwrap(), 4.0, -2.0) <= DEVIATION, "{s}");
+    // An update older than the one held: refused, the vehicle stays.
+    let at_e = position(&s).unwrap();
+    refused(
+        &mut master,
+        at_e,
+        "an older update",
+        ("orderUpdateError", "older than the current 1"),
+        "o1",
+        |m| {
+            m.order(order(
+                "o1",
+                0,
+                vec![node("c", 4, 8.0, 2.0, true), node("x", 6, 0.0, 0.0, true)],
+            ))
+        },
+    );
+    let i = master.mark();
 
     // A new order from where the vehicle stands; paused and resumed, then
     // cancelled mid-edge.

@@ -102,6 +102,7 @@ fn tls_with_a_client_certificate_connects_and_a_foreign_ca_is_refused() {
             cert: &pki.write("server.pem", &server),
             key: &pki.write("server.key", &server_key),
         }),
+        None,
     );
     let url = format!("mqtts://localhost:{}", broker.tls_port.unwrap());
     let client_file = pki.write("client.pem", &client);
@@ -378,4 +379,81 @@ fn the_readme_order_is_a_valid_order_the_vehicle_takes() {
             .collect();
         assert_eq!(nodes, [(3.0, 0.0, 0.3, 0.0), (3.0, 3.0, 0.0, 5.0)], "{doc}");
     }
+}
+
+#[test]
+fn a_user_name_and_password_from_a_file_connect_and_a_wrong_one_is_refused() {
+    let pki = Pki::new("password");
+    let broker = Broker::start_with("password", None, Some(("vehicle-7", "s3cret-pw")));
+    let url = format!("mqtt://127.0.0.1:{}", broker.password_port.unwrap());
+    let good = pki.write(
+        "good.toml",
+        "username = \"vehicle-7\"\npassword = \"s3cret-pw\"\n",
+    );
+    let bad = pki.write(
+        "bad.toml",
+        "username = \"vehicle-7\"\npassword = \"wrong-pw\"\n",
+    );
+    let domain = TestDomain::new("fleet-password");
+    let mut master = Master::connect(broker.port, "agv-rs", "TLS-1");
+
+    let log = pki.dir.join("good.log");
+    let child = fleet(
+        &domain,
+        &["--broker", &url, "--credentials", good.to_str().unwrap()],
+        &log,
+    );
+    master.wait_for(
+        "connection",
+        0,
+        "ONLINE with the password",
+        Duration::from_secs(20),
+        |c| c["connectionState"] == "ONLINE",
+    );
+    stop(child);
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        !text.contains("s3cret"),
+        "the password reached the log: {text}"
+    );
+
+    let log = pki.dir.join("bad.log");
+    let at = master.mark();
+    let child = fleet(
+        &domain,
+        &["--broker", &url, "--credentials", bad.to_str().unwrap()],
+        &log,
+    );
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let text = loop {
+        let text = std::fs::read_to_string(&log).unwrap_or_default();
+        if text.contains("broker connection") || Instant::now() > deadline {
+            break text;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(
+        text.contains("broker connection"),
+        "the refusal is logged: {text}"
+    );
+    assert!(
+        !text.contains("wrong-pw"),
+        "the password reached the log: {text}"
+    );
+    std::thread::sleep(Duration::from_secs(1));
+    master.poll();
+    let online = master.seen[at..]
+        .iter()
+        .any(|r| r.leaf == "connection" && r.json["connectionState"] == "ONLINE");
+    assert!(!online, "no connection with a wrong password");
+    stop(child);
+    eprintln!(
+        "refused: {}",
+        text.lines()
+            .find(|l| l.contains("broker connection"))
+            .unwrap_or("")
+    );
+    let clean = domain.run(&["clean"]);
+    assert!(clean.status.success(), "{}", clean.stderr);
+    assert!(domain.leftovers().is_empty(), "{:?}", domain.leftovers());
 }

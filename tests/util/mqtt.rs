@@ -27,6 +27,8 @@ pub struct Broker {
     pub port: u16,
     /// Its TLS port, when it has one.
     pub tls_port: Option<u16>,
+    /// Its port that wants a user name and password, when it has one.
+    pub password_port: Option<u16>,
     dir: PathBuf,
     config: PathBuf,
 }
@@ -43,12 +45,18 @@ pub struct TlsListener<'a> {
 impl Broker {
     /// A plain broker on a free loopback port.
     pub fn start(name: &str) -> Self {
-        Self::start_with(name, None)
+        Self::start_with(name, None, None)
     }
 
     /// A broker with a plain listener (for the test's master control) and,
     /// with `tls`, a TLS listener that requires a client certificate.
-    pub fn start_with(name: &str, tls: Option<TlsListener<'_>>) -> Self {
+    /// With `password` (user, password): a listener that admits that user
+    /// alone (mosquitto's own password file, made with `mosquitto_passwd`).
+    pub fn start_with(
+        name: &str,
+        tls: Option<TlsListener<'_>>,
+        password: Option<(&str, &str)>,
+    ) -> Self {
         let dir = std::env::temp_dir().join(format!("agv-mqtt-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let port = super::harness::free_port();
@@ -67,12 +75,31 @@ impl Broker {
             ));
             p
         });
+        let password_port = password.map(|(user, secret)| {
+            let file = dir.join("passwords");
+            let made = Command::new("mosquitto_passwd")
+                .arg("-c")
+                .arg("-b")
+                .arg(&file)
+                .arg(user)
+                .arg(secret)
+                .status()
+                .expect("mosquitto_passwd (Debian's mosquitto package)");
+            assert!(made.success(), "mosquitto_passwd failed");
+            let p = super::harness::free_port();
+            text.push_str(&format!(
+                "listener {p} 127.0.0.1\nallow_anonymous false\npassword_file {}\n",
+                file.display()
+            ));
+            p
+        });
         let config = dir.join("mosquitto.conf");
         std::fs::write(&config, text).unwrap();
         let mut broker = Self {
             child: None,
             port,
             tls_port,
+            password_port,
             dir,
             config,
         };

@@ -261,6 +261,18 @@ fn a_fleet_launch_refuses_bad_broker_input_and_starts_nothing() {
         ),
         (vec!["--broker", "mqtt://127.0.0.1:1883"], "--manufacturer"),
         (vec!["--manufacturer", "m"], "--broker"),
+        // The simulation's launch file names no TLS files.
+        (
+            vec![
+                "--broker",
+                "mqtts://127.0.0.1:8883",
+                "--manufacturer",
+                "m",
+                "--serial-number",
+                "s",
+            ],
+            "--tls-ca",
+        ),
     ] {
         let root = env!("CARGO_MANIFEST_DIR");
         let (file, scenario) = (
@@ -283,6 +295,10 @@ fn bad_credentials_and_tls_files_are_refused_without_quoting_them() {
         "username = \"vehicle\"\npasswort = \"hunter2-secret\"\n",
     );
     let empty_ca = pki.write("empty.pem", "");
+    let good_creds = pki.write(
+        "good.toml",
+        "username = \"v\"\npassword = \"hunter2-too\"\n",
+    );
     let missing = pki.dir.join("missing.pem");
     for (args, needle) in [
         (
@@ -321,6 +337,17 @@ fn bad_credentials_and_tls_files_are_refused_without_quoting_them() {
                 empty_ca.to_str().unwrap(),
             ],
             "mqtts://",
+        ),
+        // A password never crosses a network in clear (refused before any
+        // connection is tried).
+        (
+            vec![
+                "--broker",
+                "mqtt://broker.factory:1883",
+                "--credentials",
+                good_creds.to_str().unwrap(),
+            ],
+            "in clear",
         ),
     ] {
         let mut full = vec![

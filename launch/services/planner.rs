@@ -89,8 +89,12 @@ pub fn run(common: &Common, args: &PlannerArgs) -> Outcome {
             let inputs = [
                 scans.drain(|s| node.on_scan(s)),
                 poses.drain(|p| node.on_pose(p)),
+                // With the fleet service, the master control alone says
+                // where to go: goals are read and dropped.
                 goals.drain(|g| {
-                    let _ = node.on_goal(g);
+                    if !args.fleet {
+                        let _ = node.on_goal(g);
+                    }
                 }),
                 routes.drain(|r| {
                     if let Err(e) = node.on_route(r) {

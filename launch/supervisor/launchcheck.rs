@@ -81,7 +81,19 @@ pub fn check(spec: &LaunchSpec, file: &Path, domain: &str) -> Result<(), LaunchE
         let beats_as = heartbeat_name(&run).map_err(|why| fail("run", why.to_owned()))?;
         if let RunService::Fleet(f) = &run {
             // The broker and identity now, not when the service starts.
-            agv_fleet::broker::Broker::parse(&f.broker).map_err(|e| fail("run", e.to_string()))?;
+            let broker = agv_fleet::broker::Broker::parse(&f.broker)
+                .map_err(|e| fail("run", e.to_string()))?;
+            // TLS files go with mqtts:// only (their content is read when
+            // the service starts).
+            if broker.tls != f.tls_ca.is_some() || (!broker.tls && f.tls_cert.is_some()) {
+                return Err(fail(
+                    "run",
+                    format!(
+                        "{broker}: mqtts:// needs --tls-ca, and mqtt:// takes no --tls-ca/--tls-cert (in {:?})",
+                        service.run
+                    ),
+                ));
+            }
             agv_fleet::identity::Identity::new(
                 &f.interface_name,
                 &f.manufacturer,
@@ -155,16 +167,22 @@ mod tests {
             params: Some("/dev/shm/agv.t/run/params.toml".into()),
             ..Placeholders::default()
         };
-        let with_broker = Placeholders {
-            broker: Some("mqtts://broker.factory:8883".into()),
+        let with_broker = |url: &str| Placeholders {
+            broker: Some(url.into()),
             manufacturer: Some("agv-rs".into()),
             serial_number: Some("AGV-1".into()),
             interface_name: Some("uagv".into()),
             ..values.clone()
         };
-        for name in ["launch/sim.toml", "launch/vehicle.toml"] {
+        // The simulation's fleet service speaks plain MQTT to a local
+        // broker; the vehicle's names its TLS files.
+        for (name, url) in [
+            ("launch/sim.toml", "mqtt://127.0.0.1:1883"),
+            ("launch/vehicle.toml", "mqtts://broker.factory:8883"),
+        ] {
             let file = root.join(name);
-            for (values, fleet) in [(&values, false), (&with_broker, true)] {
+            for (values, fleet) in [(values.clone(), false), (with_broker(url), true)] {
+                let values = &values;
                 let spec = LaunchSpec::load(&file)
                     .and_then(|s| s.expand(&file, values))
                     .unwrap_or_else(|e| panic!("{e}"));

@@ -310,10 +310,15 @@ impl Book {
         if self.executing() {
             let (end_id, _) = self.base_end();
             let base_left = self.nodes.iter().filter(|n| n.released).count();
-            let acting = self
-                .actions
-                .iter()
-                .any(|a| a.site != Site::Instant && !terminal(a.state.action_status));
+            // Node actions under way (a horizon's are only waiting: they
+            // go with the horizon).
+            let acting = self.actions.iter().any(|a| {
+                a.site != Site::Instant
+                    && matches!(
+                        a.state.action_status,
+                        ActionStatus::Initializing | ActionStatus::Running | ActionStatus::Paused
+                    )
+            });
             if base_left > 0 || acting {
                 return self.reject(error(
                     "orderError",
@@ -526,6 +531,22 @@ impl Book {
             push_capped(&mut self.warnings, e);
             return effects;
         }
+        if !crate::vda::same_major(&message.header.version) {
+            push_capped(
+                &mut self.warnings,
+                error(
+                    "validationError",
+                    ErrorLevel::Warning,
+                    format!(
+                        "instantActions of protocol version {:?}: this vehicle speaks {}",
+                        message.header.version,
+                        crate::vda::VERSION
+                    ),
+                    &[("version", &message.header.version)],
+                ),
+            );
+            return effects;
+        }
         if message.actions.len() > MAX_INSTANT_ACTIONS {
             let count = message.actions.len().to_string();
             push_capped(
@@ -695,8 +716,10 @@ impl Book {
             self.nodes.remove(0);
         }
         self.edges.retain(|e| e.sequence_id > passed);
-        let holding_at =
-            (status == RouteStatus::Holding).then_some(u64::from(p.target_sequence_id));
+        // A hold paused keeps its action running.
+        let holding = status == RouteStatus::Holding
+            || (status == RouteStatus::Paused && p.hold_left_s > 0.0);
+        let holding_at = holding.then_some(u64::from(p.target_sequence_id));
         for a in &mut self.actions {
             let Site::Node(seq) = a.site else { continue };
             if seq > passed || terminal(a.state.action_status) {

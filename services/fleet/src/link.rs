@@ -154,8 +154,21 @@ pub fn transport(broker: &Broker, security: &Security) -> Result<Transport, Link
                 "{broker}: a CA or client certificate was given for a plain mqtt:// broker (use mqtts://)"
             )))
         }
+        false if security.credentials.is_some() && !loopback(&broker.host) => {
+            Err(LinkError::Mismatch(format!(
+                "{broker}: a password would cross the network in clear: use mqtts:// (plain mqtt:// only to the vehicle's own loopback)"
+            )))
+        }
         false => Ok(Transport::Tcp),
     }
+}
+
+/// The vehicle's own loopback: `localhost`, 127.0.0.0/8, ::1.
+fn loopback(host: &str) -> bool {
+    host == "localhost"
+        || host
+            .parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_loopback())
 }
 
 impl Link {

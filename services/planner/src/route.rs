@@ -65,6 +65,8 @@ pub struct RouteFollower {
     next: usize,
     passed_sequence_id: u32,
     hold_until_ns: Option<u64>,
+    /// Since when a hold under way is paused: a pause stops its clock.
+    hold_paused_at: Option<u64>,
     unreachable: bool,
 }
 
@@ -129,6 +131,9 @@ impl RouteFollower {
             .position(|n| n.sequence_id > passed)
             .unwrap_or(self.route.nodes().len());
         self.unreachable = false;
+        if holding_at.is_none() {
+            self.hold_paused_at = None;
+        }
         // A hold under way goes on when an update resends its node.
         self.hold_until_ns = holding_at.and_then(|(seq, until)| {
             let at = self
@@ -174,7 +179,14 @@ impl RouteFollower {
             return Follow::Stop(RouteStatus::Idle);
         }
         if self.route.paused != 0 {
+            if self.hold_until_ns.is_some() && self.hold_paused_at.is_none() {
+                self.hold_paused_at = Some(now_ns);
+            }
             return Follow::Stop(RouteStatus::Paused);
+        }
+        if let (Some(until), Some(at)) = (self.hold_until_ns, self.hold_paused_at.take()) {
+            // Resumed: the hold has as long left as when it was paused.
+            self.hold_until_ns = Some(until.saturating_add(now_ns.saturating_sub(at)));
         }
         if let Some(until) = self.hold_until_ns {
             if now_ns < until {
@@ -259,9 +271,10 @@ impl RouteFollower {
             target_sequence_id: self
                 .current()
                 .map_or(self.passed_sequence_id, |n| n.sequence_id),
-            hold_left_s: self
-                .hold_until_ns
-                .map_or(0.0, |until| until.saturating_sub(now_ns) as f32 * 1e-9),
+            hold_left_s: self.hold_until_ns.map_or(0.0, |until| {
+                let clock = self.hold_paused_at.unwrap_or(now_ns).min(now_ns);
+                until.saturating_sub(clock) as f32 * 1e-9
+            }),
             status: status.into(),
             _reserved: [0; 3],
         }

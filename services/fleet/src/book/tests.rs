@@ -645,3 +645,35 @@ fn a_new_book_takes_ids_newer_than_an_older_books() {
     assert!(new.route(0).route_id > old.route(0).route_id);
     assert_ne!(new.route(0).order_tag, old.route(0).order_tag);
 }
+
+#[test]
+fn a_horizon_wait_does_not_block_a_new_order_at_the_base_end() {
+    let mut o = with_horizon();
+    o.nodes[3].actions.push(wait("w-horizon", 1.into()));
+    let mut book = Book::new(settings(), 1);
+    book.on_order(o, &AT_A);
+    book.on_progress(&progress(&book, 4, 4, RouteStatus::Done));
+    let o2 = order(
+        "o2",
+        0,
+        vec![node("c", 0, 5.0, 5.0, true), node("z", 2, 9.0, 9.0, true)],
+    );
+    assert!(book.on_order(o2, &AT_A).route, "{:?}", book.errors());
+    assert!(
+        status_of(&book, "w-horizon").is_none(),
+        "gone with the horizon"
+    );
+}
+
+#[test]
+fn a_paused_hold_keeps_its_action_running() {
+    let mut o = with_horizon();
+    o.nodes[1].actions.push(wait("w1", 5.into()));
+    let mut book = Book::new(settings(), 1);
+    book.on_order(o, &AT_A);
+    book.on_progress(&progress(&book, 2, 2, RouteStatus::Holding));
+    let mut paused = progress(&book, 2, 2, RouteStatus::Paused);
+    paused.hold_left_s = 3.0;
+    book.on_progress(&paused);
+    assert_eq!(status_of(&book, "w1"), Some(ActionStatus::Running));
+}

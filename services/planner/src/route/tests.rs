@@ -265,3 +265,42 @@ fn braking_counts_the_way_to_the_next_stop() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_pause_stops_the_clock_of_a_hold() {
+    let mut f = RouteFollower::default();
+    let mut wait = node(2, 5.0, 0.0);
+    wait.hold_s = 2.0;
+    let mut r = route(1, 7, 0, &[node(0, 0.0, 0.0), wait, node(4, 9.0, 0.0)]);
+    f.on_route(&r).expect("valid");
+    let _ = f.follow(Some([4.9, 0.0]), S);
+    f.after(MissionState::Arrived, S);
+    // Paused 1 s into the 2 s hold, for 10 s.
+    r.paused = 1;
+    f.on_route(&r).expect("valid");
+    assert_eq!(
+        f.follow(Some([5.0, 0.0]), 2 * S),
+        Follow::Stop(RouteStatus::Paused)
+    );
+    let p = f.progress(11 * S);
+    assert!(
+        (p.hold_left_s - 1.0).abs() < 1e-6,
+        "the hold's clock stood: {}",
+        p.hold_left_s
+    );
+    r.paused = 0;
+    f.on_route(&r).expect("valid");
+    // Resumed at 12 s: 1 s of the hold is left.
+    assert_eq!(
+        f.follow(Some([5.0, 0.0]), 12 * S),
+        Follow::Stop(RouteStatus::Holding)
+    );
+    assert_eq!(
+        f.follow(Some([5.0, 0.0]), 12 * S + S / 2),
+        Follow::Stop(RouteStatus::Holding)
+    );
+    assert!(matches!(
+        f.follow(Some([5.0, 0.0]), 13 * S + 1),
+        Follow::Drive(..)
+    ));
+}

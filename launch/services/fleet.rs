@@ -110,6 +110,8 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
             match persist(&book_path, &text) {
                 Ok(()) => node.saved(wall_s),
                 Err(e) => {
+                    // Tried once a second (the node's retry), so this says
+                    // so once a second at most.
                     tracing::warn!(file = %book_path.display(), error = %e, "saving the order book");
                     // No book is better than an old one.
                     let _ = std::fs::remove_file(&book_path);

@@ -35,6 +35,8 @@ const MOVING: f64 = 0.02;
 pub const SAVE_EVERY_S: f64 = 5.0;
 /// ... and a saved book older than this is another run's, s.
 pub const SAVED_STALE_S: f64 = 30.0;
+/// A save that failed is tried again after this long, s.
+pub const SAVE_RETRY_S: f64 = 1.0;
 
 /// What the service saves: the book, and the header ids per topic (a
 /// master control may drop messages whose id does not grow).
@@ -85,8 +87,8 @@ pub struct FleetNode {
     last_visualization: f64,
     /// The book last saved, and when (wall s).
     persisted: Option<(Book, f64)>,
-    /// The book handed out to be saved, not yet confirmed.
-    saving: Option<Book>,
+    /// The book handed out to be saved, not yet confirmed, and when.
+    saving: Option<(Book, f64)>,
 }
 
 fn leaf_index(leaf: Leaf) -> usize {
@@ -233,7 +235,7 @@ impl FleetNode {
 
     /// The book handed out by the last poll was saved.
     pub fn saved(&mut self, wall_s: f64) {
-        if let Some(book) = self.saving.take() {
+        if let Some((book, _)) = self.saving.take() {
             self.persisted = Some((book, wall_s));
         }
     }
@@ -276,14 +278,20 @@ impl FleetNode {
             Some((book, at)) => *book != self.book || wall_s - at >= SAVE_EVERY_S,
             None => true,
         };
-        if due {
+        // A save that failed (a full disk) is tried again once a second,
+        // not every cycle.
+        let retry_wait = self
+            .saving
+            .as_ref()
+            .is_some_and(|(_, at)| wall_s - at < SAVE_RETRY_S);
+        if due && !retry_wait {
             let saved = Saved {
                 saved_unix_ms: unix_ms,
                 header_ids: self.header_ids,
                 book: self.book.clone(),
             };
             out.book = serde_json::to_string(&saved).ok();
-            self.saving = Some(saved.book);
+            self.saving = Some((saved.book, wall_s));
         }
         if !self.connected {
             return out;
@@ -334,5 +342,91 @@ impl FleetNode {
             self.last_visualization = wall_s;
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::book::Settings;
+
+    fn node() -> FleetNode {
+        let settings = Settings {
+            manufacturer: "m".into(),
+            serial_number: "s".into(),
+            default_deviation_m: 0.25,
+            map_id: "world".into(),
+        };
+        let identity = Identity::new("uagv", "m", "s").expect("valid");
+        let vehicle = factsheet::Vehicle {
+            length_m: 1.0,
+            width_m: 0.6,
+            speed_max_mps: 0.5,
+            accel_mps2: 0.125,
+            decel_mps2: 0.5,
+            wheel_radius_m: 0.075,
+            track_m: 0.6,
+        };
+        FleetNode::new(
+            Loaded::Fresh(Box::new(Book::new(settings, 1))),
+            identity,
+            vehicle,
+        )
+    }
+
+    #[test]
+    fn the_book_is_saved_when_due_and_a_failed_save_retried_once_a_second() {
+        let mut n = node();
+        assert!(
+            n.poll(0.0, "t", 0, 0).book.is_some(),
+            "a new book is saved at once"
+        );
+        // Not confirmed (the disk is full): not again every cycle ...
+        assert!(n.poll(0.02, "t", 0, 0).book.is_none());
+        assert!(n.poll(0.5, "t", 0, 0).book.is_none());
+        // ... but after a second.
+        assert!(n.poll(1.1, "t", 0, 0).book.is_some());
+        n.saved(1.1);
+        assert!(n.poll(1.2, "t", 0, 0).book.is_none(), "saved and unchanged");
+        let text = n.poll(6.2, "t", 42, 0).book.expect("every 5 s");
+        let saved: Saved = serde_json::from_str(&text).expect("a saved book");
+        assert_eq!(saved.saved_unix_ms, 42);
+    }
+
+    #[test]
+    fn without_a_broker_nothing_is_sent_and_on_connect_the_state_and_factsheet_go() {
+        let mut n = node();
+        assert!(n.poll(0.0, "t", 0, 0).mqtt.is_empty());
+        n.on_inbound(Inbound::Connected, 0.1);
+        let leaves: Vec<Leaf> = n
+            .poll(0.1, "t", 0, 0)
+            .mqtt
+            .iter()
+            .map(|(l, _)| *l)
+            .collect();
+        assert!(
+            leaves.contains(&Leaf::Factsheet) && leaves.contains(&Leaf::State),
+            "{leaves:?}"
+        );
+        // Standing, nothing changed: no state for 30 s, visualization at 10 Hz.
+        let leaves: Vec<Leaf> = n
+            .poll(0.25, "t", 0, 0)
+            .mqtt
+            .iter()
+            .map(|(l, _)| *l)
+            .collect();
+        assert_eq!(leaves, [Leaf::Visualization]);
+        let leaves: Vec<Leaf> = n
+            .poll(30.2, "t", 0, 0)
+            .mqtt
+            .iter()
+            .map(|(l, _)| *l)
+            .collect();
+        assert!(leaves.contains(&Leaf::State), "{leaves:?}");
+        n.on_inbound(Inbound::Lost("gone".into()), 31.0);
+        assert!(
+            n.poll(40.0, "t", 0, 0).mqtt.is_empty(),
+            "nothing queued while away"
+        );
     }
 }

@@ -22,8 +22,6 @@ const INSTANT_KEPT: usize = 32;
 /// Warnings kept (a master control repeating bad messages must not grow
 /// the state without bound): the oldest go first.
 const WARNINGS_KEPT: usize = 16;
-/// Most actions in one `instantActions` message.
-pub const MAX_INSTANT_ACTIONS: usize = 32;
 
 fn push_capped(list: &mut Vec<AgvError>, e: AgvError) {
     if list.contains(&e) {
@@ -525,41 +523,11 @@ impl Book {
             state: true,
             ..Effects::default()
         };
-        if let Err(e) =
-            self.addressed_to_us(&message.header.manufacturer, &message.header.serial_number)
-        {
+        let checks = self
+            .addressed_to_us(&message.header.manufacturer, &message.header.serial_number)
+            .and_then(|()| check::instant_actions(&message));
+        if let Err(e) = checks {
             push_capped(&mut self.warnings, e);
-            return effects;
-        }
-        if !crate::vda::same_major(&message.header.version) {
-            push_capped(
-                &mut self.warnings,
-                error(
-                    "validationError",
-                    ErrorLevel::Warning,
-                    format!(
-                        "instantActions of protocol version {:?}: this vehicle speaks {}",
-                        message.header.version,
-                        crate::vda::VERSION
-                    ),
-                    &[("version", &message.header.version)],
-                ),
-            );
-            return effects;
-        }
-        if message.actions.len() > MAX_INSTANT_ACTIONS {
-            let count = message.actions.len().to_string();
-            push_capped(
-                &mut self.warnings,
-                error(
-                    "validationError",
-                    ErrorLevel::Warning,
-                    format!(
-                        "{count} instant actions in one message: at most {MAX_INSTANT_ACTIONS}"
-                    ),
-                    &[("topic", "instantActions")],
-                ),
-            );
             return effects;
         }
         for action in message.actions {

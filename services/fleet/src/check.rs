@@ -3,7 +3,7 @@
 //! (sequence ids, edges joining their nodes, released as a prefix, finite
 //! positions) are `validationError`; what the vehicle cannot do (an
 //! unknown action, a trajectory, a corridor) is `orderError`.
-use crate::vda::{Action, AgvError, ErrorLevel, ErrorReference, Order};
+use crate::vda::{Action, AgvError, ErrorLevel, ErrorReference, InstantActions, Order};
 use agv_shared::msg::ROUTE_CAPACITY;
 
 /// Most nodes an order may carry, base and horizon (the factsheet says so).
@@ -18,6 +18,8 @@ pub const MIN_EDGE_SPEED_MPS: f64 = 0.01;
 /// See [`MIN_EDGE_SPEED_MPS`].
 pub const MAX_EDGE_SPEED_MPS: f64 = 10.0;
 
+/// Most actions in one `instantActions` message.
+pub const MAX_INSTANT_ACTIONS: usize = 32;
 /// Most actions on one node.
 pub const MAX_NODE_ACTIONS: usize = 8;
 /// Longest `wait` a node may ask for, s.
@@ -206,6 +208,30 @@ pub fn structure(order: &Order) -> Result<(), AgvError> {
                 &refs,
             ));
         }
+    }
+    Ok(())
+}
+
+/// An `instantActions` message's protocol version and size.
+pub fn instant_actions(message: &InstantActions) -> Result<(), AgvError> {
+    let version = message.header.version.as_str();
+    if !crate::vda::same_major(version) {
+        return Err(validation(
+            format!(
+                "instantActions of protocol version {version:?}: this vehicle speaks {}",
+                crate::vda::VERSION
+            ),
+            &[("version", version)],
+        ));
+    }
+    if message.actions.len() > MAX_INSTANT_ACTIONS {
+        return Err(validation(
+            format!(
+                "{} instant actions in one message: at most {MAX_INSTANT_ACTIONS}",
+                message.actions.len()
+            ),
+            &[("topic", "instantActions")],
+        ));
     }
     Ok(())
 }

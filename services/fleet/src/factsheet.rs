@@ -1,7 +1,7 @@
 //! The factsheet (VDA 5050 §6.15): what this vehicle is, from its
 //! parameters, and what of the protocol it supports.
-use crate::book::{MAX_INSTANT_ACTIONS, MIN_DEVIATION_M};
-use crate::check::{MAX_NODE_ACTIONS, MAX_ORDER_NODES, MAX_WAIT_S, WAIT};
+use crate::book::MIN_DEVIATION_M;
+use crate::check::{MAX_INSTANT_ACTIONS, MAX_NODE_ACTIONS, MAX_ORDER_NODES, MAX_WAIT_S, WAIT};
 use crate::identity::MAX_ID_LEN;
 use crate::vda::{
     ActionScope, AgvAction, AgvActionParameter, AgvClass, AgvGeometry, AgvKinematic, Envelope2d,

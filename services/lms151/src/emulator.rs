@@ -337,7 +337,11 @@ fn session(
             Err(e) => return Err(e),
         }
         let now = clock();
-        if session.streaming && device.measuring && now >= next_scan {
+        if !(session.streaming && device.measuring) {
+            next_scan = now;
+            continue;
+        }
+        for measured in due_scans(&mut next_scan, now, device.period()) {
             streamed += 1;
             if faults
                 .garbage_every
@@ -345,20 +349,57 @@ fn session(
             {
                 stream.write_all(b"\x00\xffgarbage\x02sSN LMDscandata 1 1 trunc")?;
             }
-            let scan = device.scan(source, true, now);
+            let scan = device.scan(source, true, measured);
             stream.write_all(&frame(&scan))?;
-            next_scan += device.period();
-            if next_scan < now {
-                next_scan = now + device.period();
-            }
         }
     }
     Ok(())
 }
 
+/// How far behind the emulator may fall and still send every scan it owes.
+/// A real LMS1xx measures on its own clock and never skips a scan; the
+/// emulator polls, and a loaded machine (or a fast time-scale, where a
+/// 2 ms poll is 10 ms of simulated time) can wake it late. Late by more
+/// than this, the clock has jumped (the run paused or the host stalled):
+/// the emulator starts afresh rather than burst a backlog.
+const MAX_CATCH_UP: u32 = 4;
+
+/// The measurement times of the scans due by `now`, one `period` apart
+/// from `next`, which moves past them.
+fn due_scans(next: &mut Duration, now: Duration, period: Duration) -> Vec<Duration> {
+    if now < *next {
+        return Vec::new();
+    }
+    if now - *next >= period * MAX_CATCH_UP {
+        *next = now + period;
+        return vec![now];
+    }
+    let mut due = Vec::new();
+    while *next <= now {
+        due.push(*next);
+        *next += period;
+    }
+    due
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_late_poll_sends_every_scan_it_owes_one_period_apart() {
+        let period = Duration::from_millis(40);
+        let ms = Duration::from_millis;
+        let mut next = ms(1000);
+        assert!(due_scans(&mut next, ms(999), period).is_empty());
+        assert_eq!(due_scans(&mut next, ms(1010), period), [ms(1000)]);
+        // Woken 70 ms late: the two scans owed, at their own times.
+        assert_eq!(due_scans(&mut next, ms(1110), period), [ms(1040), ms(1080)]);
+        assert_eq!(next, ms(1120));
+        // A jump of many periods (a pause): one scan now, no burst.
+        assert_eq!(due_scans(&mut next, ms(5000), period), [ms(5000)]);
+        assert_eq!(next, ms(5040));
+    }
 
     fn ask(device: &mut Device, session: &mut Session, request: &str) -> String {
         device

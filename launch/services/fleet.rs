@@ -51,15 +51,7 @@ pub fn run(common: &Common, args: &FleetArgs) -> Outcome {
         default_deviation_m: params.planner.goal_tolerance_m,
         map_id: agv_fleet::report::MAP_ID.into(),
     };
-    let vehicle = agv_fleet::factsheet::Vehicle {
-        length_m: params.vehicle.footprint_length_m,
-        width_m: params.vehicle.footprint_width_m,
-        speed_max_mps: params.vehicle.max_speed_mps,
-        accel_mps2: params.vehicle.max_accel_mps2,
-        decel_mps2: params.vehicle.stop_decel_mps2,
-        wheel_radius_m: params.vehicle.wheel_radius_m,
-        track_m: 2.0 * params.vehicle.half_track_m,
-    };
+    let vehicle = agv_fleet::factsheet::Vehicle::from_params(&params.vehicle);
     let ctx = Context::open(common, "fleet")?;
     let book_path = ctx.domain.run_dir().join(BOOK_FILE);
     let saved = load_book(&book_path, &settings);

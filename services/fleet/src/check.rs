@@ -59,16 +59,7 @@ fn validation(description: String, refs: &[(&str, &str)]) -> AgvError {
 pub fn structure(order: &Order) -> Result<(), AgvError> {
     let id = order.order_id.as_str();
     let order_ref = [("orderId", id)];
-    if !crate::vda::same_major(&order.header.version) {
-        return Err(validation(
-            format!(
-                "protocol version {:?}: this vehicle speaks {}",
-                order.header.version,
-                crate::vda::VERSION
-            ),
-            &[("version", &order.header.version)],
-        ));
-    }
+    speaks_version("order", &order.header.version)?;
     if order.order_id.is_empty() {
         return Err(validation("orderId is empty".into(), &order_ref));
     }
@@ -212,18 +203,23 @@ pub fn structure(order: &Order) -> Result<(), AgvError> {
     Ok(())
 }
 
+/// A `what` message of protocol `version`: the vehicle's major version.
+fn speaks_version(what: &str, version: &str) -> Result<(), AgvError> {
+    if crate::vda::same_major(version) {
+        return Ok(());
+    }
+    Err(validation(
+        format!(
+            "{what} of protocol version {version:?}: this vehicle speaks {}",
+            crate::vda::VERSION
+        ),
+        &[("version", version)],
+    ))
+}
+
 /// An `instantActions` message's protocol version and size.
 pub fn instant_actions(message: &InstantActions) -> Result<(), AgvError> {
-    let version = message.header.version.as_str();
-    if !crate::vda::same_major(version) {
-        return Err(validation(
-            format!(
-                "instantActions of protocol version {version:?}: this vehicle speaks {}",
-                crate::vda::VERSION
-            ),
-            &[("version", version)],
-        ));
-    }
+    speaks_version("instantActions", &message.header.version)?;
     if message.actions.len() > MAX_INSTANT_ACTIONS {
         return Err(validation(
             format!(

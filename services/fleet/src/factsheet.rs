@@ -30,6 +30,21 @@ pub struct Vehicle {
     pub track_m: f64,
 }
 
+impl Vehicle {
+    /// The figures of a parameter file's `[vehicle]`.
+    pub fn from_params(v: &agv_shared::params::VehicleParams) -> Self {
+        Self {
+            length_m: v.footprint_length_m,
+            width_m: v.footprint_width_m,
+            speed_max_mps: v.max_speed_mps,
+            accel_mps2: v.max_accel_mps2,
+            decel_mps2: v.stop_decel_mps2,
+            wheel_radius_m: v.wheel_radius_m,
+            track_m: 2.0 * v.half_track_m,
+        }
+    }
+}
+
 fn instant(action_type: &str, description: &str) -> AgvAction {
     AgvAction {
         action_type: action_type.into(),

@@ -358,15 +358,8 @@ mod tests {
             map_id: "world".into(),
         };
         let identity = Identity::new("uagv", "m", "s").expect("valid");
-        let vehicle = factsheet::Vehicle {
-            length_m: 1.0,
-            width_m: 0.6,
-            speed_max_mps: 0.5,
-            accel_mps2: 0.125,
-            decel_mps2: 0.5,
-            wheel_radius_m: 0.075,
-            track_m: 0.6,
-        };
+        let vehicle =
+            factsheet::Vehicle::from_params(&agv_shared::params::Params::default().vehicle);
         FleetNode::new(
             Loaded::Fresh(Box::new(Book::new(settings, 1))),
             identity,
@@ -393,35 +386,29 @@ mod tests {
         assert_eq!(saved.saved_unix_ms, 42);
     }
 
+    /// The leaves of what a poll at `wall_s` sends.
+    fn sent(n: &mut FleetNode, wall_s: f64) -> Vec<Leaf> {
+        n.poll(wall_s, "t", 0, 0)
+            .mqtt
+            .iter()
+            .map(|(l, _)| *l)
+            .collect()
+    }
+
     #[test]
     fn without_a_broker_nothing_is_sent_and_on_connect_the_state_and_factsheet_go() {
         let mut n = node();
         assert!(n.poll(0.0, "t", 0, 0).mqtt.is_empty());
         n.on_inbound(Inbound::Connected, 0.1);
-        let leaves: Vec<Leaf> = n
-            .poll(0.1, "t", 0, 0)
-            .mqtt
-            .iter()
-            .map(|(l, _)| *l)
-            .collect();
+        let leaves = sent(&mut n, 0.1);
         assert!(
             leaves.contains(&Leaf::Factsheet) && leaves.contains(&Leaf::State),
             "{leaves:?}"
         );
         // Standing, nothing changed: no state for 30 s, visualization at 10 Hz.
-        let leaves: Vec<Leaf> = n
-            .poll(0.25, "t", 0, 0)
-            .mqtt
-            .iter()
-            .map(|(l, _)| *l)
-            .collect();
+        let leaves = sent(&mut n, 0.25);
         assert_eq!(leaves, [Leaf::Visualization]);
-        let leaves: Vec<Leaf> = n
-            .poll(30.2, "t", 0, 0)
-            .mqtt
-            .iter()
-            .map(|(l, _)| *l)
-            .collect();
+        let leaves = sent(&mut n, 30.2);
         assert!(leaves.contains(&Leaf::State), "{leaves:?}");
         n.on_inbound(Inbound::Lost("gone".into()), 31.0);
         assert!(

@@ -253,17 +253,10 @@ fn idle_state() -> State {
 }
 
 /// The factsheet the service sends, built from the thesis vehicle's
-/// figures.
+/// figures (the default parameters).
 fn factsheet() -> Factsheet {
-    let vehicle = agv_fleet::factsheet::Vehicle {
-        length_m: 1.0,
-        width_m: 0.6,
-        speed_max_mps: 0.5,
-        accel_mps2: 0.125,
-        decel_mps2: 0.5,
-        wheel_radius_m: 0.075,
-        track_m: 0.6,
-    };
+    let params = agv_shared::params::Params::default();
+    let vehicle = agv_fleet::factsheet::Vehicle::from_params(&params.vehicle);
     agv_fleet::factsheet::factsheet(&vehicle, header(1), 30.0, 0.1)
 }
 

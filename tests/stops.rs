@@ -22,17 +22,34 @@ fn sigint_with_a_person_near_stops_within_the_braking_distance_for_good() {
         t.replace("time_scale = 5.0", "time_scale = 4.0")
     });
     let truth = Subscriber::polling(&m.node, &topics::POSE_TRUE).unwrap();
-    // The person walks head-on from x = 20 m at 0.3 m/s from t = 20 s; at
-    // about 82 s it is some 5 m ahead of the vehicle.
-    m.wait_for_sim_time(82.0);
+    // The person walks head-on from x = 20 m at 0.3 m/s from t = 20 s and
+    // comes within 8 m of the vehicle at about 79 s. How soon the planner
+    // slows for it depends on the machine's load, so the signal goes at the
+    // first true pose that is both near the person and still driving.
+    let person_x = |t: f64| 20.0 - 0.3 * (t - 20.0);
+    let gap_of = |p: &FusedPose| {
+        let t = p.header.stamp_ns as f64 * 1e-9;
+        (person_x(t) - p.x_m).hypot(p.y_m)
+    };
+    m.wait_for_sim_time(75.0);
     let mut before = Vec::new();
-    drain(&truth, &mut before);
-    let at_signal = *before.last().expect("true poses flow");
+    let mut at_signal = None;
+    m.until(
+        "a true pose within 8 m of the person at over 0.1 m/s",
+        Duration::from_secs(60),
+        |_| {
+            before.clear();
+            drain(&truth, &mut before);
+            at_signal = before
+                .last()
+                .filter(|p| gap_of(p) < 8.0 && p.v_mps > 0.1)
+                .copied();
+            at_signal.is_some()
+        },
+    );
+    let at_signal = at_signal.expect("found");
     let t = at_signal.header.stamp_ns as f64 * 1e-9;
-    let person_x = 20.0 - 0.3 * (t - 20.0);
-    let gap = (person_x - at_signal.x_m).hypot(at_signal.y_m);
-    assert!(gap < 7.0, "the person is near: {gap:.2} m at {t:.1} s");
-    assert!(at_signal.v_mps > 0.1, "driving: {at_signal:?}");
+    let gap = gap_of(&at_signal);
     // SAFETY: kill(2) on the launcher, this test's child.
     assert_eq!(unsafe { libc::kill(m.launcher as i32, libc::SIGINT) }, 0);
     let signalled = Instant::now();

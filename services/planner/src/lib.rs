@@ -8,8 +8,12 @@
 //! * [`tangent_bug`]: motion-to-goal and boundary following for static
 //!   geometry;
 //! * [`collision`]: the thesis' collision prediction (Eqs. 4.13-4.17);
+//! * [`following`]: the time headway behind an obstacle going the same way
+//!   in a passage;
 //! * [`velocity`]: the moving-obstacle policy (pass ahead, slow down, wait,
 //!   steer around) over a short horizon with the acceleration limit;
+//! * [`yielding`]: standing aside, parallel to the passage, for someone
+//!   coming head-on where the two cannot pass;
 //! * [`planner`]: goal, arrival, stale inputs and the mission state;
 //! * [`route`]: following a route of nodes (a VDA 5050 order's base):
 //!   the next node, passing and stopping, holds, the base's end;
@@ -18,6 +22,7 @@
 #![warn(missing_docs)]
 
 pub mod collision;
+pub mod following;
 pub mod free_space;
 pub mod node;
 pub mod perception;
@@ -25,6 +30,7 @@ pub mod planner;
 pub mod route;
 pub mod tangent_bug;
 pub mod velocity;
+pub mod yielding;
 
 pub use planner::{Decision, Inputs, Planner, PlannerConfig};
 

@@ -302,7 +302,7 @@ impl Planner {
         if self.goal != Some(target) {
             self.goal = Some(target);
             self.bug.reset();
-            self.policy = Policy::new(cfg.policy);
+            self.policy.new_goal();
             self.arrived = false;
             self.unreachable = false;
         }
@@ -418,7 +418,11 @@ impl Planner {
         let speed = choice.speed * align;
         let mission = match choice.action {
             Action::Wait | Action::NoSafeOption => MissionState::Waiting,
-            Action::PassAhead | Action::SlowDown | Action::SteerAround => MissionState::Avoiding,
+            Action::Yield | Action::Follow if choice.speed == 0.0 => MissionState::Waiting,
+            Action::Yield => MissionState::Avoiding,
+            Action::PassAhead | Action::SlowDown | Action::Follow | Action::SteerAround => {
+                MissionState::Avoiding
+            }
             Action::Nominal
                 if bug.behaviour == Behaviour::BoundaryFollowing || !bug.goal_visible =>
             {
@@ -480,7 +484,7 @@ mod tests {
         assert_eq!((c.bins, c.mask_margin_m), (360, 0.3));
         assert_eq!(
             (c.min_obstacle_radius_m, c.min_mover_speed_mps),
-            (0.25, 0.15)
+            (0.25, 0.08)
         );
         assert_eq!(c.at_rest_mps, 0.02);
         let b = c.bug;

@@ -23,9 +23,15 @@
 //!    nearly alike, and noise in the track must not decide the side.
 //!
 //! Nothing safe: stop.
+//!
+//! In a passage, behind an obstacle going the same way, the nominal speed
+//! is first capped to keep a time headway behind it (following.rs), and
+//! the vehicle does not speed up to pass ahead.
 use crate::collision::Footprint;
+use crate::following::{FollowConfig, following_speed};
 use crate::free_space::FreeSpace;
 use crate::perception::MovingObstacle;
+use crate::yielding::{YieldConfig, YieldStep, Yielding};
 use agv_shared::geometry::{Pose, wrap_angle as wrap};
 
 /// The policy's tuning.
@@ -58,6 +64,10 @@ pub struct PolicyConfig {
     pub max_speed_mps: f64,
     /// Stopping short of static geometry by this, m.
     pub static_margin_m: f64,
+    /// Following in a passage.
+    pub follow: FollowConfig,
+    /// Standing aside in a passage.
+    pub yielding: YieldConfig,
 }
 
 impl PolicyConfig {
@@ -79,6 +89,21 @@ impl PolicyConfig {
             turn_rate_radps: v.max_turn_rate_radps,
             max_speed_mps: params.planner.max_speed_mps.min(v.max_speed_mps),
             static_margin_m: p.static_margin_m,
+            follow: FollowConfig {
+                headway_s: p.headway_s,
+                gap_m: p.follow_gap_m,
+                passage_width_m: p.passage_width_m,
+                lane_margin_m: p.margin_m,
+            },
+            yielding: YieldConfig {
+                passage_width_m: p.passage_width_m,
+                margin_m: p.yield_margin_m,
+                wall_clear_m: p.static_margin_m,
+                trigger_m: p.yield_distance_m,
+                max_slant_rad: YIELD_SLANT_DEG.to_radians(),
+                lookahead_m: YIELD_LOOKAHEAD_M,
+                speed_mps: params.planner.cruise_mps.min(v.max_speed_mps),
+            },
         }
     }
 }
@@ -99,10 +124,16 @@ pub enum Action {
     PassAhead,
     /// Slower, to let an obstacle pass.
     SlowDown,
+    /// At the speed that keeps the headway behind an obstacle going the
+    /// same way in a passage.
+    Follow,
     /// Stopped until an obstacle has passed.
     Wait,
     /// A heading offset around an obstacle.
     SteerAround,
+    /// Moving aside from, or standing (speed 0) beside, the path of an
+    /// obstacle coming head-on in a passage.
+    Yield,
     /// Nothing is safe: stop.
     NoSafeOption,
 }
@@ -132,17 +163,44 @@ pub struct Vehicle {
     pub footprint: Footprint,
 }
 
-/// The policy, with its memory of the side it steered to.
+/// Steepest slant towards the place beside an oncoming obstacle's path, deg.
+const YIELD_SLANT_DEG: f64 = 60.0;
+/// The slant aims this far ahead, m.
+const YIELD_LOOKAHEAD_M: f64 = 0.5;
+/// Moving aside stops (the vehicle stands, turned parallel) when the move
+/// would come within the margin of an obstacle sooner than this, s.
+const YIELD_CONTACT_S: f64 = 3.0;
+/// Slower than this, moving aside is not worth it: stand, parallel, m/s.
+const YIELD_CREEP_MPS: f64 = 0.02;
+
+/// The policy, with its memory of the side it steered to and of whom it
+/// stands aside for.
 #[derive(Debug, Clone, Default)]
 pub struct Policy {
     config: PolicyConfig,
     side: f64,
+    yielding: Option<Yielding>,
 }
 
 impl Policy {
     /// A policy with `config`.
     pub fn new(config: PolicyConfig) -> Self {
-        Self { config, side: 0.0 }
+        Self {
+            config,
+            side: 0.0,
+            yielding: None,
+        }
+    }
+
+    /// A new goal: the side steered to is forgotten; standing aside for
+    /// someone goes on (a route's next node does not make them pass).
+    pub fn new_goal(&mut self) {
+        self.side = 0.0;
+    }
+
+    /// Whom the vehicle stands aside for (a track id), if anyone.
+    pub fn yielding_to(&self) -> Option<u32> {
+        self.yielding.as_ref().map(Yielding::obstacle)
     }
 
     /// The configuration.
@@ -161,6 +219,16 @@ impl Policy {
         movers: &[MovingObstacle],
     ) -> Choice {
         let cfg = self.config;
+        let following = following_speed(
+            &cfg.follow,
+            vehicle.pose,
+            vehicle.footprint,
+            nominal_heading,
+            free,
+            movers,
+        )
+        .filter(|v| *v < nominal_speed);
+        let nominal_speed = following.unwrap_or(nominal_speed);
         let nominal_contact =
             self.first_contact(vehicle, nominal_heading, nominal_speed, movers, 0.0);
         let choice = |heading, speed, action| Choice {
@@ -169,13 +237,24 @@ impl Policy {
             action,
             nominal_contact_s: nominal_contact,
         };
+        // 0. In a passage, someone head-on: stand aside.
+        if let Some((heading, speed)) = self.stand_aside(vehicle, nominal_heading, free, movers) {
+            return choice(heading, speed.min(nominal_speed), Action::Yield);
+        }
         let nominal_speed = nominal_speed.min(self.stoppable(free, nominal_heading));
         if movers.is_empty() || nominal_contact.is_none() {
             self.side = 0.0;
-            return choice(nominal_heading, nominal_speed, Action::Nominal);
+            let action = match following {
+                Some(_) => Action::Follow,
+                None => Action::Nominal,
+            };
+            return choice(nominal_heading, nominal_speed, action);
         }
-        // 2. Pass ahead.
-        let top = cfg.max_speed_mps.min(self.stoppable(free, nominal_heading));
+        // 2. Pass ahead, unless following: never faster towards the leader.
+        let top = match following {
+            Some(_) => 0.0,
+            None => cfg.max_speed_mps.min(self.stoppable(free, nominal_heading)),
+        };
         let mut v = nominal_speed + cfg.speed_step_mps;
         while v <= top + 1e-9 {
             if self
@@ -234,6 +313,44 @@ impl Policy {
             return choice(heading, speed, Action::SteerAround);
         }
         choice(nominal_heading, 0.0, Action::NoSafeOption)
+    }
+
+    /// Goes on standing aside, or begins to for someone head-on in a
+    /// passage: the heading and speed, None when not standing aside.
+    fn stand_aside(
+        &mut self,
+        vehicle: &Vehicle,
+        nominal_heading: f64,
+        free: &FreeSpace,
+        movers: &[MovingObstacle],
+    ) -> Option<(f64, f64)> {
+        let cfg = self.config.yielding;
+        let (pose, footprint) = (vehicle.pose, vehicle.footprint);
+        let mut yielding = self
+            .yielding
+            .take()
+            .or_else(|| Yielding::begin(&cfg, pose, footprint, nominal_heading, free, movers))?;
+        let step = yielding.step(&cfg, pose, footprint, free, movers)?;
+        let axis = yielding.axis();
+        self.yielding = Some(yielding);
+        Some(match step {
+            YieldStep::Stand { heading } => (heading, 0.0),
+            YieldStep::Move { heading, speed } => {
+                // Forward, the way along the passage must stop in time; the
+                // wall beside is kept off by the place itself (the slant
+                // towards it would see the 0.8 m disc touch it first).
+                let speed = speed
+                    .min(self.stoppable(free, axis))
+                    .min(self.stoppable(free, heading));
+                match self.first_contact(vehicle, heading, speed, movers, 0.0) {
+                    // No time or room to get there: stand, parallel (it
+                    // cannot back off: no rear protective field).
+                    Some(t) if t < YIELD_CONTACT_S => (axis, 0.0),
+                    _ if speed < YIELD_CREEP_MPS => (axis, 0.0),
+                    _ => (heading, speed),
+                }
+            }
+        })
     }
 
     /// The highest speed from which the vehicle stops within the free
@@ -489,6 +606,50 @@ mod tests {
             );
         }
         assert_ne!(c.action, Action::Nominal);
+    }
+
+    /// Free space between walls at y = +-`half`, seen from the origin.
+    fn between_walls(half: f64) -> FreeSpace {
+        let mut points = Vec::new();
+        for i in -300..=300 {
+            let x = f64::from(i) * 0.05;
+            points.push([x, half]);
+            points.push([x, -half]);
+        }
+        let mut fs = FreeSpace::new(360);
+        fs.compute([0.0, 0.0], &points, 0.8, 20.0, (-PI, PI));
+        fs
+    }
+
+    #[test]
+    fn in_an_aisle_a_slow_cart_ahead_is_followed_not_steered_round() {
+        let mut p = Policy::new(PolicyConfig::default());
+        let cart = MovingObstacle {
+            radius: 0.5,
+            ..person([2.5, 0.0], [0.18, 0.0])
+        };
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &between_walls(1.5), &[cart]);
+        assert_eq!(c.action, Action::Follow, "{c:?}");
+        assert_eq!(c.heading, 0.0);
+        assert!(c.speed < 0.25, "{c:?}");
+        // The same cart on open floor: the thesis' policy.
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[cart]);
+        assert_ne!(c.action, Action::Follow, "{c:?}");
+    }
+
+    #[test]
+    fn in_a_corridor_a_person_head_on_is_stood_aside_for_not_steered_round() {
+        let mut p = Policy::new(PolicyConfig::default());
+        let oncoming = person([6.0, 0.0], [-0.4, 0.0]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &between_walls(2.0), &[oncoming]);
+        assert_eq!(c.action, Action::Yield, "{c:?}");
+        assert!(c.heading < -0.3, "towards the right: {c:?}");
+        assert_eq!(p.yielding_to(), Some(1));
+        // Open floor: steered round, as the thesis does.
+        let mut p = Policy::new(PolicyConfig::default());
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[oncoming]);
+        assert_eq!(c.action, Action::SteerAround, "{c:?}");
+        assert_eq!(p.yielding_to(), None);
     }
 
     #[test]

@@ -30,6 +30,14 @@ pub struct Report {
     pub min_clearance_m: f64,
     /// When the goal was reached, s.
     pub time_to_goal_s: Option<f64>,
+    /// `time_to_goal_s` over the straight line's time at the scenario's
+    /// cruise speed (1.0: no time lost), when the goal was reached.
+    #[serde(default)]
+    pub time_ratio: Option<f64>,
+    /// Time spent at rest after first moving and before the goal, s:
+    /// waiting for obstacles to pass, or held.
+    #[serde(default)]
+    pub waiting_s: f64,
     /// Distance driven, m.
     pub path_length_m: f64,
     /// Start to goal, m.
@@ -59,6 +67,10 @@ pub struct JudgeState {
     last: Option<(f64, f64)>,
     next_sample_s: f64,
     moving: bool,
+    #[serde(default)]
+    has_moved: bool,
+    #[serde(default)]
+    last_t_s: Option<f64>,
 }
 
 /// Watches a run.
@@ -70,6 +82,8 @@ pub struct Judge {
     last: Option<(f64, f64)>,
     next_sample_s: f64,
     moving: bool,
+    has_moved: bool,
+    last_t_s: Option<f64>,
 }
 
 fn corners(x: f64, y: f64, heading: f64, half: [f64; 2]) -> [[f64; 2]; 4] {
@@ -106,22 +120,26 @@ fn inside(p: [f64; 2], poly: &[[f64; 2]; 4]) -> bool {
 impl Report {
     /// One line for a human.
     pub fn summary(&self) -> String {
-        let goal = match self.time_to_goal_s {
-            Some(t) => format!("goal reached in {t:.1} s"),
-            None => format!("goal not reached in {:.1} s", self.sim_time_s),
+        let goal = match (self.time_to_goal_s, self.time_ratio) {
+            (Some(t), Some(ratio)) => {
+                format!("goal reached in {t:.1} s ({ratio:.2}x the straight line at cruise)")
+            }
+            (Some(t), None) => format!("goal reached in {t:.1} s"),
+            (None, _) => format!("goal not reached in {:.1} s", self.sim_time_s),
         };
         let collision = match self.first_collision_s {
             Some(t) => format!("COLLISION at {t:.1} s"),
             None => "no collision".to_owned(),
         };
         format!(
-            "{} ({}): {goal}, {collision}, min clearance {:.2} m, path {:.1} m (straight {:.1} m), stops {}, max speed {:.2} m/s, wall {:.2} s",
+            "{} ({}): {goal}, {collision}, min clearance {:.2} m, path {:.1} m (straight {:.1} m), stops {}, waited {:.1} s, max speed {:.2} m/s, wall {:.2} s",
             self.scenario,
             self.mode,
             self.min_clearance_m,
             self.path_length_m,
             self.straight_line_m,
             self.stops,
+            self.waiting_s,
             self.max_speed_mps,
             self.wall_time_s
         )
@@ -179,6 +197,8 @@ impl Judge {
                 first_collision_s: None,
                 min_clearance_m: f64::INFINITY,
                 time_to_goal_s: None,
+                time_ratio: None,
+                waiting_s: 0.0,
                 path_length_m: 0.0,
                 straight_line_m: (scenario.goal[0] - scenario.start[0])
                     .hypot(scenario.goal[1] - scenario.start[1]),
@@ -193,6 +213,8 @@ impl Judge {
             last: None,
             next_sample_s: 0.0,
             moving: false,
+            has_moved: false,
+            last_t_s: None,
         }
     }
 
@@ -256,9 +278,19 @@ impl Judge {
         if at_goal && r.time_to_goal_s.is_none() && t_s <= self.scenario.time_limit_s {
             r.time_to_goal_s = Some(t_s);
             r.reached_goal = true;
+            let straight_s = r.straight_line_m / self.scenario.cruise_speed;
+            r.time_ratio = (straight_s > 0.0).then(|| t_s / straight_s);
+        }
+        // The interval since the last sample was spent as the last sample
+        // left the vehicle: at rest, it counts as waiting.
+        let dt = self.last_t_s.map_or(0.0, |last| (t_s - last).max(0.0));
+        self.last_t_s = Some(t_s);
+        if self.has_moved && !self.moving && r.time_to_goal_s.is_none() {
+            r.waiting_s += dt;
         }
         if v.abs() > MOVING_MPS {
             self.moving = true;
+            self.has_moved = true;
         } else if self.moving && v.abs() < REST_MPS {
             self.moving = false;
             if r.time_to_goal_s.is_none() {
@@ -288,6 +320,8 @@ impl Judge {
             last: self.last,
             next_sample_s: self.next_sample_s,
             moving: self.moving,
+            has_moved: self.has_moved,
+            last_t_s: self.last_t_s,
         }
     }
 
@@ -303,6 +337,10 @@ impl Judge {
         self.last = state.last;
         self.next_sample_s = state.next_sample_s;
         self.moving = state.moving;
+        // A state saved before `has_moved` existed: it had moved if it
+        // was moving or had driven anywhere.
+        self.has_moved = state.has_moved || state.moving || self.report.path_length_m > 0.0;
+        self.last_t_s = state.last_t_s;
         Ok(())
     }
 
@@ -366,6 +404,8 @@ mod tests {
         assert!(r.first_collision_s.is_some_and(|c| c < t));
         assert_eq!(r.min_clearance_m, 0.0);
         assert_eq!(r.stops, 1);
+        assert_eq!(r.waiting_s, 0.0, "the stop was the last sample");
+        assert_eq!(r.time_ratio, None);
         assert!(!r.reached_goal);
         assert!((r.path_length_m - 10.0).abs() < 0.05);
         assert!(r.trajectory.len() > 300);
@@ -383,5 +423,32 @@ mod tests {
         assert!(r.reached_goal && j.finished());
         assert_eq!(r.time_to_goal_s, Some(10.0));
         assert_eq!(r.stops, 0, "coming to rest at the goal is not a stop");
+    }
+
+    #[test]
+    fn time_at_rest_between_moving_and_the_goal_is_waiting_and_the_time_ratio_is_against_cruise() {
+        let s = static_scenario();
+        let mut j = Judge::new(&s, 1.0, 0.6, "sim");
+        // At rest before first moving (starting up): not waiting.
+        j.observe(0.0, -28.0, 3.0, 0.0, 0.0, 0.0);
+        j.observe(2.0, -28.0, 3.0, 0.0, 0.0, 0.0);
+        j.observe(3.0, -27.9, 3.0, 0.0, 0.1, 0.0);
+        // At rest from 4 s until seen moving again at 10 s: 6 s of waiting.
+        j.observe(4.0, -27.8, 3.0, 0.0, 0.0, 0.0);
+        j.observe(7.0, -27.8, 3.0, 0.0, 0.0, 0.0);
+        j.observe(10.0, -27.7, 3.0, 0.0, 0.2, 0.0);
+        j.observe(20.0, 21.0, -4.0, 0.0, 0.1, 0.0);
+        // At rest at the goal: not waiting.
+        j.observe(30.0, 21.0, -4.0, 0.0, 0.0, 0.0);
+        let r = j.report(0.1);
+        assert!((r.waiting_s - 6.0).abs() < 1e-9, "{}", r.waiting_s);
+        let straight_s = r.straight_line_m / s.cruise_speed;
+        let ratio = r.time_ratio.expect("reached");
+        assert!((ratio - 20.0 / straight_s).abs() < 1e-9, "{ratio}");
+        assert!(r.summary().contains("waited 6.0 s"), "{}", r.summary());
+        // Taken up again after a restart.
+        let mut again = Judge::new(&s, 1.0, 0.6, "launch");
+        again.resume(j.state()).expect("same scenario");
+        assert_eq!(again.report(0.1).waiting_s, r.waiting_s);
     }
 }

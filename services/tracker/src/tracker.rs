@@ -351,7 +351,7 @@ mod tests {
         let c = TrackerConfig::default();
         assert_eq!((c.gate, c.confirm_hits, c.confirm_window), (9.21, 3, 5));
         assert_eq!((c.delete_after_s, c.reacquire_m), (3.0, 0.8));
-        assert_eq!((c.max_object_extent_m, c.moving_speed_mps), (1.2, 0.2));
+        assert_eq!((c.max_object_extent_m, c.moving_speed_mps), (1.2, 0.1));
         assert_eq!((c.classify_after_s, c.moving_distance_m), (0.5, 0.4));
         assert_eq!((c.occlusion_margin_m, c.seen_through_scans), (0.5, 2));
         assert_eq!(c.segment.lambda_rad, 10f64.to_radians());

@@ -74,7 +74,7 @@ impl Default for PlannerParams {
             bins: 360,
             mask_margin_m: 0.3,
             min_obstacle_radius_m: 0.25,
-            min_mover_speed_mps: 0.15,
+            min_mover_speed_mps: 0.08,
             at_rest_mps: 0.02,
             bug: BugParams::default(),
             policy: PolicyParams::default(),
@@ -161,6 +161,20 @@ pub struct PolicyParams {
     pub side_margin_deg: f64,
     /// Stopping short of static geometry by this, m.
     pub static_margin_m: f64,
+    /// Behind an obstacle going the same way in a passage, the gap kept
+    /// grows by this much per m/s of speed: the time headway, s ...
+    pub headway_s: f64,
+    /// ... on top of this gap, bumper to obstacle, m.
+    pub follow_gap_m: f64,
+    /// Narrower than this across (wall to wall, through the vehicle) is a
+    /// passage: there the vehicle follows instead of overtaking, and
+    /// stands aside for someone coming head-on instead of steering round, m.
+    pub passage_width_m: f64,
+    /// Standing aside, the footprint keeps this from the oncoming
+    /// obstacle's swept band (beyond its radius and 2 sigma), m ...
+    pub yield_margin_m: f64,
+    /// ... for one coming head-on nearer than this, bumper to obstacle, m.
+    pub yield_distance_m: f64,
 }
 
 impl Default for PolicyParams {
@@ -174,6 +188,11 @@ impl Default for PolicyParams {
             offsets_deg: [10.0, 20.0, 30.0, 45.0, 60.0, 80.0, 110.0, 135.0],
             side_margin_deg: 15.0,
             static_margin_m: 0.2,
+            headway_s: 2.0,
+            follow_gap_m: 1.0,
+            passage_width_m: 6.0,
+            yield_margin_m: 0.3,
+            yield_distance_m: 8.0,
         }
     }
 }
@@ -308,6 +327,21 @@ impl PlannerParams {
                 p.static_margin_m,
                 0.0,
                 10.0,
+            ),
+            ("planner.policy.headway_s", p.headway_s, 0.1, 60.0),
+            ("planner.policy.follow_gap_m", p.follow_gap_m, 0.0, 50.0),
+            (
+                "planner.policy.passage_width_m",
+                p.passage_width_m,
+                0.0,
+                100.0,
+            ),
+            ("planner.policy.yield_margin_m", p.yield_margin_m, 0.0, 10.0),
+            (
+                "planner.policy.yield_distance_m",
+                p.yield_distance_m,
+                0.0,
+                100.0,
             ),
         ];
         // Smallest first, each within a half turn.

@@ -49,7 +49,7 @@ impl Default for TrackerParams {
             confirm_window: 5,
             delete_after_s: 3.0,
             max_object_extent_m: 1.2,
-            moving_speed_mps: 0.2,
+            moving_speed_mps: 0.1,
             reacquire_m: 0.8,
             classify_after_s: 0.5,
             moving_distance_m: 0.4,

@@ -183,3 +183,28 @@ fn launch_drives_thesis_transversal_like_sim() {
 fn launch_drives_thesis_longitudinal_like_sim() {
     launch_drives_like_sim("thesis-longitudinal", "4", 0.5, false);
 }
+
+/// The narrow passages as processes (issue #17): the cart followed in the
+/// aisle, the person head-on in the corridor stood aside for, parallel,
+/// with the same checks as `agv sim`'s.
+#[test]
+fn launch_follows_in_the_aisle_and_stands_aside_in_the_corridor() {
+    let _alone = one_mission_at_a_time();
+    for (scenario, check) in [
+        (
+            "aisle-slow-cart",
+            crate::util::passages::assert_followed_the_cart as fn(&Report),
+        ),
+        (
+            "corridor-head-on",
+            crate::util::passages::assert_stood_aside_parallel,
+        ),
+    ] {
+        let d = TestDomain::new(&format!("mission-{scenario}"));
+        let launched = launch_scenario(&d, scenario, "4", &[]);
+        eprintln!("{}", launched.report.summary());
+        check(&launched.report);
+        std::fs::remove_dir_all(&launched.dir).unwrap();
+        assert!(d.leftovers().is_empty(), "{:?}", d.leftovers());
+    }
+}

@@ -1,3 +1,4 @@
 pub mod harness;
 pub use harness::*;
 pub mod mqtt;
+pub mod passages;

@@ -1,0 +1,84 @@
+//! What the narrow-passage scenarios must show, in `agv sim` and in
+//! `agv launch` alike (issue #17): the run reports' trajectories
+//! (`[t, x, y, heading, v, omega]` at 10 Hz) against the scenario's known
+//! obstacle motion.
+use agv_shared::geometry::wrap_angle;
+use agv_sim::judge::Report;
+
+/// `aisle-slow-cart`: inside the aisle all along the racks, never nearer
+/// than 0.8 m behind the cart, close behind it (within 2.5 m) for over
+/// 50 s at its speed, and well under the 2.5x of driving round the racks.
+pub fn assert_followed_the_cart(r: &Report) {
+    // Inside the aisle (|y| < 1.5 between the racks) all along them.
+    for p in r.trajectory.iter().filter(|p| p[1].abs() < 12.0) {
+        assert!(p[2].abs() < 1.2, "left the aisle at {p:?}: {}", r.summary());
+    }
+    // The cart: 1 m long, from x = -9 m at 0.18 m/s until x = 13.5 m.
+    let cart_x = |t: f64| (-9.0 + 0.18 * t).min(13.5);
+    let mut followed = Vec::new();
+    for p in r.trajectory.iter().filter(|p| cart_x(p[0]) < 13.5) {
+        let gap = cart_x(p[0]) - 0.5 - (p[1] + 0.5);
+        assert!(gap > 0.8, "{gap:.2} m behind the cart at {p:?}");
+        if gap < 2.5 {
+            followed.push(p[4]);
+        }
+    }
+    assert!(
+        followed.len() > 500,
+        "{} samples close behind: {}",
+        followed.len(),
+        r.summary()
+    );
+    let mean = followed.iter().sum::<f64>() / followed.len() as f64;
+    assert!(
+        (mean - 0.18).abs() < 0.02,
+        "{mean:.3} m/s behind a 0.18 m/s cart"
+    );
+    let ratio = r.time_ratio.expect("reached");
+    assert!(ratio < 1.4, "{}", r.summary());
+}
+
+/// The half extent across the corridor (y) of the footprint (1.0 x 0.6 m)
+/// at `heading`: its extent as oriented, not a disc.
+fn half_extent_across(heading: f64) -> f64 {
+    0.5 * heading.sin().abs() + 0.3 * heading.cos().abs()
+}
+
+/// `corridor-head-on`: wherever the vehicle stands (neither driving nor
+/// turning) with the person coming (up to 8 m ahead, until 1 m past),
+/// it is parallel to the walls (within 20 deg) and its footprint, as
+/// oriented, more than 0.2 m beside the person's path; it did stand, and
+/// lost well under half the straight line's time.
+pub fn assert_stood_aside_parallel(r: &Report) {
+    // The person: r = 0.3 m on y = 0.3, from x = 13 m at 0.4 m/s from 10 s.
+    let person_x = |t: f64| 13.0 - 0.4 * (t - 10.0).clamp(0.0, 80.0);
+    let mut stood = 0;
+    for p in &r.trajectory {
+        let (t, x, y, heading, v) = (p[0], p[1], p[2], p[3], p[4]);
+        let ahead = person_x(t) - x;
+        let turning = p[5].abs() > 0.05;
+        if v.abs() > 0.02 || turning || !(-1.0..8.0).contains(&ahead) || x.abs() > 14.0 {
+            continue;
+        }
+        stood += 1;
+        assert!(
+            wrap_angle(heading).abs() < 20f64.to_radians(),
+            "stood turned {:.0} deg at {p:?}: {}",
+            heading.to_degrees(),
+            r.summary()
+        );
+        let beside = (y - 0.3).abs() - half_extent_across(heading) - 0.3;
+        assert!(
+            beside > 0.2,
+            "stood {beside:.2} m beside the person's path at {p:?}: {}",
+            r.summary()
+        );
+    }
+    assert!(
+        stood > 10,
+        "it stood aside ({stood} samples): {}",
+        r.summary()
+    );
+    assert!(r.waiting_s > 1.0, "{}", r.summary());
+    assert!(r.time_ratio.expect("reached") < 1.4, "{}", r.summary());
+}

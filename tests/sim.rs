@@ -130,6 +130,32 @@ fn in_the_corridor_it_stands_aside_parallel_for_the_person_head_on() {
 }
 
 #[test]
+fn a_person_who_walks_into_the_corridor_and_stands_is_passed_not_parked_before() {
+    let r = assert_success("corridor-person-stands");
+    // The person stands at (3, 0.6) from 35 s: static geometry, passed
+    // with room, never waited for.
+    passages::assert_never_stood_in_the_path(&r, 0.6, |t| 13.0 - 0.4 * (t - 10.0).clamp(0.0, 25.0));
+    assert!(r.waiting_s < 1.0, "{}", r.summary());
+}
+
+#[test]
+fn through_the_door_straight_and_near_its_centre_after_the_person() {
+    let r = assert_success("door-person");
+    passages::assert_never_stood_in_the_path(&r, 0.2, |t| 9.0 - 0.4 * (t - 20.0).clamp(0.0, 60.0));
+    // In the door (the wall is 0.4 m thick at x = 0, the door |y| < 1).
+    let mut through = 0;
+    for p in r.trajectory.iter().filter(|p| p[1].abs() < 0.5) {
+        through += 1;
+        assert!(p[2].abs() < 0.3, "off the door's centre at {p:?}");
+        assert!(
+            p[3].abs() < 15f64.to_radians(),
+            "askew in the door at {p:?}"
+        );
+    }
+    assert!(through > 3, "drove through the door");
+}
+
+#[test]
 fn a_goal_in_a_closed_pen_is_reported_unreachable() {
     let (r, mission) = run("unreachable");
     assert_eq!(mission, MissionState::Unreachable, "{}", r.summary());

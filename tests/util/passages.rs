@@ -82,3 +82,23 @@ pub fn assert_stood_aside_parallel(r: &Report) {
     assert!(r.waiting_s > 1.0, "{}", r.summary());
     assert!(r.time_ratio.expect("reached") < 1.4, "{}", r.summary());
 }
+
+/// Wherever the vehicle stands (neither driving nor turning) with a person
+/// on the line y = `path_y` up to 8 m ahead (x at time t: `person_x`),
+/// its footprint, as oriented, is more than 0.2 m beside the person's
+/// path (r = 0.3 m): it never parks in their way.
+pub fn assert_never_stood_in_the_path(r: &Report, path_y: f64, person_x: impl Fn(f64) -> f64) {
+    for p in &r.trajectory {
+        let (t, x, y, heading, v) = (p[0], p[1], p[2], p[3], p[4]);
+        let ahead = person_x(t) - x;
+        if v.abs() > 0.02 || p[5].abs() > 0.05 || !(-1.0..8.0).contains(&ahead) {
+            continue;
+        }
+        let beside = (y - path_y).abs() - half_extent_across(heading) - 0.3;
+        assert!(
+            beside > 0.2,
+            "stood {beside:.2} m beside the person's path at {p:?}: {}",
+            r.summary()
+        );
+    }
+}

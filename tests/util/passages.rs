@@ -2,6 +2,8 @@
 //! `agv launch` alike (issue #17): the run reports' trajectories
 //! (`[t, x, y, heading, v, omega]` at 10 Hz) against the scenario's known
 //! obstacle motion.
+// Two test binaries share this file; each uses part of it.
+#![allow(dead_code)]
 use agv_shared::geometry::wrap_angle;
 use agv_sim::judge::Report;
 

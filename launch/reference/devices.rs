@@ -32,7 +32,8 @@ struct Cast<'a> {
 }
 
 impl ScanSource for Cast<'_> {
-    fn fill(&mut self, _: u64, first_deg: f64, step_deg: f64, ranges_mm: &mut [u16]) {
+    fn fill(&mut self, _: u64, _: Duration, first_deg: f64, step_deg: f64, ranges_mm: &mut [u16]) {
+        // Cast when due, never late: the truth is of the scan's own time.
         let (pose, t_s) = self.truth;
         scan_ranges_mm(
             self.scenario,

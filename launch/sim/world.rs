@@ -43,21 +43,73 @@ fn read(shared: &Shared) -> Snapshot {
     *shared.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The true poses of the last moments, so a scan the emulator sends late
+/// (caught up after a late poll) is cast where the vehicle was when it was
+/// measured, not where it is now: otherwise a poll 3 periods late gave 3
+/// identical sweeps a period apart.
+#[derive(Debug, Default)]
+struct PoseHistory {
+    /// (scenario time s, pose), oldest first.
+    poses: std::collections::VecDeque<(f64, (f64, f64, f64))>,
+}
+
+/// Poses kept: the 1 ms loop's last half second of wall time, more than
+/// the emulator's 4-period catch-up (160 ms of scenario time) at any
+/// time-scale from 1x.
+const HISTORY_LEN: usize = 512;
+
+impl PoseHistory {
+    fn push(&mut self, t_s: f64, pose: (f64, f64, f64)) {
+        if self.poses.len() == HISTORY_LEN {
+            self.poses.pop_front();
+        }
+        self.poses.push_back((t_s, pose));
+    }
+
+    /// The pose that held at `t_s`: the newest one from no later than it;
+    /// the oldest kept when `t_s` is older still; None when empty.
+    fn at(&self, t_s: f64) -> Option<(f64, f64, f64)> {
+        let after = self.poses.partition_point(|(t, _)| *t <= t_s);
+        match after {
+            0 => self.poses.front(),
+            k => self.poses.get(k - 1),
+        }
+        .map(|(_, pose)| *pose)
+    }
+}
+
+type History = Arc<Mutex<PoseHistory>>;
+
 struct WorldScan {
     scenario: Arc<Scenario>,
     mount: ScannerMount,
     shared: Shared,
+    history: History,
     noise: Noise,
 }
 
 impl ScanSource for WorldScan {
-    fn fill(&mut self, _: u64, first_deg: f64, step_deg: f64, ranges_mm: &mut [u16]) {
-        let now = read(&self.shared);
+    fn fill(
+        &mut self,
+        _: u64,
+        measured: Duration,
+        first_deg: f64,
+        step_deg: f64,
+        ranges_mm: &mut [u16],
+    ) {
+        let t_s = measured.as_secs_f64();
+        // One lock at a time (the main loop takes them one after the other).
+        let kept = self
+            .history
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .at(t_s);
+        let pose = kept.unwrap_or_else(|| read(&self.shared).pose);
         scan_ranges_mm(
             &self.scenario,
             self.mount,
-            now.pose,
-            now.t_s,
+            pose,
+            t_s,
             first_deg,
             step_deg,
             &mut self.noise,
@@ -160,6 +212,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
         t_s: 0.0,
     };
     let shared: Shared = Arc::new(Mutex::new(start));
+    let history: History = Arc::default();
     let stop = Arc::new(AtomicBool::new(false));
     println!(
         "world {:?}: LMS-151 on {}, NAV-200 on {} (linked from {})",
@@ -177,6 +230,7 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
                 None => ScannerMount::from_params(&params.lms151),
             },
             shared: Arc::clone(&shared),
+            history: Arc::clone(&history),
             noise: Noise::new(scenario.seed),
         };
         let stop = Arc::clone(&stop);
@@ -248,13 +302,18 @@ pub fn run(common: &Common, args: &WorldArgs) -> Outcome {
             ClockKind::Wall => now.since(t0).as_secs_f64(),
         };
         let pose = truth.poll_latest().map_err(exit::runtime)?;
-        {
+        let snap = {
             let mut snap = shared.lock().unwrap_or_else(|e| e.into_inner());
             snap.t_s = t_s;
             if let Some(p) = pose {
                 snap.pose = (p.x_m, p.y_m, p.heading_rad);
             }
-        }
+            *snap
+        };
+        history
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(snap.t_s, snap.pose);
         if let Some(p) = pose {
             judge.observe(t_s, p.x_m, p.y_m, p.heading_rad, p.v_mps, p.omega_radps);
             saved.save_if_due(&verdict_path, &judge, t_s);
@@ -324,4 +383,29 @@ fn write_report(args: &WorldArgs, r: &Report) -> Result<(), crate::exit::Failure
     std::fs::write(path, text)
         .with_context(|| format!("writing {}", path.display()))
         .map_err(exit::runtime)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_late_scan_is_cast_at_the_pose_of_its_own_time() {
+        let mut h = PoseHistory::default();
+        assert_eq!(h.at(1.0), None);
+        for k in 0..10 {
+            let t = f64::from(k) * 0.01;
+            h.push(t, (t, 0.0, 0.0));
+        }
+        // Measured at 42 ms: the pose of 40 ms, not the newest (90 ms).
+        assert_eq!(h.at(0.042), Some((0.04, 0.0, 0.0)));
+        assert_eq!(h.at(0.09), Some((0.09, 0.0, 0.0)));
+        assert_eq!(h.at(5.0), Some((0.09, 0.0, 0.0)));
+        // Older than everything kept: the oldest.
+        assert_eq!(h.at(-1.0), Some((0.0, 0.0, 0.0)));
+        for k in 0..HISTORY_LEN {
+            h.push(1.0 + k as f64, (1.0, 1.0, 1.0));
+        }
+        assert_eq!(h.poses.len(), HISTORY_LEN, "bounded");
+    }
 }

@@ -27,8 +27,17 @@ pub type RunClock<'a> = &'a (dyn Fn() -> Duration + Send + Sync);
 /// Distances for one scan.
 pub trait ScanSource: Send {
     /// Writes `ranges_mm.len()` distances (mm; 0 = no echo) for beams at
-    /// `first_deg + i * step_deg` in the LMS frame (90 deg ahead).
-    fn fill(&mut self, scan_index: u64, first_deg: f64, step_deg: f64, ranges_mm: &mut [u16]);
+    /// `first_deg + i * step_deg` in the LMS frame (90 deg ahead), as the
+    /// world was at `measured` (the device clock's time the telegram gives
+    /// for the scan: a scan sent late, caught up, is of its own moment).
+    fn fill(
+        &mut self,
+        scan_index: u64,
+        measured: Duration,
+        first_deg: f64,
+        step_deg: f64,
+        ranges_mm: &mut [u16],
+    );
 }
 
 /// Every beam at the same distance.
@@ -36,7 +45,7 @@ pub trait ScanSource: Send {
 pub struct UniformSource(pub u16);
 
 impl ScanSource for UniformSource {
-    fn fill(&mut self, _: u64, _: f64, _: f64, ranges_mm: &mut [u16]) {
+    fn fill(&mut self, _: u64, _: Duration, _: f64, _: f64, ranges_mm: &mut [u16]) {
         ranges_mm.fill(self.0);
     }
 }
@@ -113,6 +122,7 @@ impl Device {
         let mut ranges = vec![0u16; n];
         source.fill(
             u64::from(self.scan_counter),
+            now,
             f64::from(START_ANGLE) / 10_000.0,
             f64::from(self.resolution) / 10_000.0,
             &mut ranges,
@@ -399,6 +409,27 @@ mod tests {
         // A jump of many periods (a pause): one scan now, no burst.
         assert_eq!(due_scans(&mut next, ms(5000), period), [ms(5000)]);
         assert_eq!(next, ms(5040));
+    }
+
+    /// Remembers when each scan it filled was measured.
+    struct Measured(Vec<Duration>);
+
+    impl ScanSource for Measured {
+        fn fill(&mut self, _: u64, measured: Duration, _: f64, _: f64, ranges: &mut [u16]) {
+            self.0.push(measured);
+            ranges.fill(1000);
+        }
+    }
+
+    #[test]
+    fn each_scan_is_filled_as_of_its_own_measurement_time() {
+        let mut device = Device::default();
+        let mut source = Measured(Vec::new());
+        let ms = Duration::from_millis;
+        for at in [ms(1040), ms(1080)] {
+            device.scan_data(&mut source, true, at);
+        }
+        assert_eq!(source.0, [ms(1040), ms(1080)]);
     }
 
     fn ask(device: &mut Device, session: &mut Session, request: &str) -> String {

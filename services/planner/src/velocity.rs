@@ -100,6 +100,7 @@ impl PolicyConfig {
                 margin_m: p.yield_margin_m,
                 wall_clear_m: p.static_margin_m,
                 trigger_m: p.yield_distance_m,
+                trigger_s: p.horizon_s,
                 max_slant_rad: YIELD_SLANT_DEG.to_radians(),
                 lookahead_m: YIELD_LOOKAHEAD_M,
                 speed_mps: params.planner.cruise_mps.min(v.max_speed_mps),
@@ -326,10 +327,17 @@ impl Policy {
     ) -> Option<(f64, f64)> {
         let cfg = self.config.yielding;
         let (pose, footprint) = (vehicle.pose, vehicle.footprint);
-        let mut yielding = self
-            .yielding
-            .take()
-            .or_else(|| Yielding::begin(&cfg, pose, footprint, nominal_heading, free, movers))?;
+        let mut yielding = self.yielding.take().or_else(|| {
+            Yielding::begin(
+                &cfg,
+                pose,
+                vehicle.speed,
+                footprint,
+                nominal_heading,
+                free,
+                movers,
+            )
+        })?;
         let step = yielding.step(&cfg, pose, footprint, free, movers)?;
         let axis = yielding.axis();
         self.yielding = Some(yielding);

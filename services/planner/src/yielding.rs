@@ -48,8 +48,12 @@ pub struct YieldConfig {
     /// Gap kept from the walls, m.
     pub wall_clear_m: f64,
     /// An oncoming obstacle nearer than this (bumper to obstacle) is
-    /// yielded to, m.
+    /// yielded to, m ...
     pub trigger_m: f64,
+    /// ... or nearer than this at the speed the two close, s: the policy's
+    /// horizon, so that a fast walker is yielded to before the thesis'
+    /// steering round (which sees as far) would turn the vehicle across.
+    pub trigger_s: f64,
     /// Steepest slant towards the place beside the band, rad.
     pub max_slant_rad: f64,
     /// The slant aims this far ahead, m: atan(error across / this).
@@ -95,12 +99,13 @@ fn frame(origin: [f64; 2], axis: f64, p: [f64; 2]) -> (f64, f64) {
 }
 
 impl Yielding {
-    /// Starts yielding when the vehicle is in a passage along `heading`
-    /// and an obstacle comes head-on in its lane within the trigger
-    /// distance; None otherwise.
+    /// Starts yielding when the vehicle (at `speed`) is in a passage along
+    /// `heading` and an obstacle comes head-on in its lane within the
+    /// trigger distance or time; None otherwise.
     pub fn begin(
         cfg: &YieldConfig,
         pose: Pose,
+        speed: f64,
         footprint: Footprint,
         heading: f64,
         free: &FreeSpace,
@@ -115,12 +120,14 @@ impl Yielding {
             .filter(|m| {
                 let (along, _) = frame(origin, heading, m.position);
                 let (ahead, _) = frame([0.0, 0.0], heading, m.velocity);
-                let speed = m.velocity[0].hypot(m.velocity[1]);
+                let its_speed = m.velocity[0].hypot(m.velocity[1]);
                 let band = Self::band(cfg, footprint, origin, heading, m);
-                along - footprint.half_length - m.radius < cfg.trigger_m
+                let gap = along - footprint.half_length - m.radius;
+                let closing = -ahead + speed.max(0.0);
+                (gap < cfg.trigger_m || gap < closing * cfg.trigger_s)
                     && along > 0.0
-                    && speed > 0.0
-                    && -ahead >= ONCOMING_COS * speed
+                    && its_speed > 0.0
+                    && -ahead >= ONCOMING_COS * its_speed
                     && band.0 < 0.0
                     && band.1 > 0.0
             })
@@ -294,6 +301,7 @@ mod tests {
         margin_m: 0.3,
         wall_clear_m: 0.15,
         trigger_m: 8.0,
+        trigger_s: 10.0,
         max_slant_rad: 1.05,
         lookahead_m: 0.5,
         speed_mps: 0.2,
@@ -328,7 +336,8 @@ mod tests {
         // A 4 m corridor, the person 0.3 m left of the centre line.
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.3], [-0.4, 0.0]);
-        let y = Yielding::begin(&CFG, Pose::default(), AGV, 0.0, &free, &[p]).expect("yields");
+        let y =
+            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
         assert_eq!(y.side(), -1.0, "the right has more room");
         // The place: beside the band (0.3 - 0.3 - 0.04 - 0.3 - 0.3 = -0.64)
         // and outside the 0.8 m disc at the wall (-2 + 0.85 = -1.15). On
@@ -340,7 +349,8 @@ mod tests {
     fn it_moves_aside_then_stands_parallel_then_goes_once_passed() {
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.0], [-0.4, 0.0]);
-        let mut y = Yielding::begin(&CFG, Pose::default(), AGV, 0.0, &free, &[p]).expect("yields");
+        let mut y =
+            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
         match y.step(&CFG, Pose::default(), AGV, &free, &[p]) {
             Some(YieldStep::Move { heading, speed }) => {
                 assert!(
@@ -375,7 +385,8 @@ mod tests {
     fn noise_in_the_track_never_swings_the_place_back() {
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.0], [-0.4, 0.0]);
-        let mut y = Yielding::begin(&CFG, Pose::default(), AGV, 0.0, &free, &[p]).expect("yields");
+        let mut y =
+            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
         assert_eq!(y.side(), -1.0, "both sides alike: keep right");
         let first = y.place;
         for k in 0..20 {
@@ -392,7 +403,7 @@ mod tests {
         let open = corridor([0.0, 0.0], -12.0, 12.0);
         let head_on = person([6.0, 0.0], [-0.4, 0.0]);
         assert_eq!(
-            Yielding::begin(&CFG, Pose::default(), AGV, 0.0, &open, &[head_on]),
+            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &open, &[head_on]),
             None
         );
         let free = corridor([0.0, 0.0], -2.0, 2.0);
@@ -403,7 +414,7 @@ mod tests {
             person([-3.0, 0.0], [-0.4, 0.0]),
         ] {
             assert_eq!(
-                Yielding::begin(&CFG, Pose::default(), AGV, 0.0, &free, &[m]),
+                Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[m]),
                 None,
                 "{m:?}"
             );
@@ -416,7 +427,8 @@ mod tests {
         // the wall allows 1.2 - 0.85 = 0.35 m.
         let free = corridor([0.0, 0.0], -1.2, 1.2);
         let p = person([5.0, 0.0], [-0.4, 0.0]);
-        let y = Yielding::begin(&CFG, Pose::default(), AGV, 0.0, &free, &[p]).expect("yields");
+        let y =
+            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
         assert!((y.place.abs() - 0.35).abs() < 0.03, "{}", y.place);
     }
 }

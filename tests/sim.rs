@@ -156,6 +156,18 @@ fn through_the_door_straight_and_near_its_centre_after_the_person() {
 }
 
 #[test]
+fn behind_a_cart_that_stops_in_the_aisle_it_waits_inside_the_aisle() {
+    let r = assert_success("aisle-cart-stops");
+    for p in r.trajectory.iter().filter(|p| p[1].abs() < 12.0) {
+        assert!(p[2].abs() < 1.2, "left the aisle at {p:?}: {}", r.summary());
+    }
+    // It waited behind the cart (20 s at x = 0) instead of driving round
+    // the racks or back out (53 m before it kept the stopped cart).
+    assert!(r.path_length_m < 31.0, "{}", r.summary());
+    assert!(r.waiting_s > 10.0, "{}", r.summary());
+}
+
+#[test]
 fn a_goal_in_a_closed_pen_is_reported_unreachable() {
     let (r, mission) = run("unreachable");
     assert_eq!(mission, MissionState::Unreachable, "{}", r.summary());

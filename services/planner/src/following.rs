@@ -16,8 +16,22 @@ use agv_shared::geometry::Pose;
 use core::f64::consts::FRAC_PI_2;
 
 /// An obstacle whose velocity is within this angle's cosine of the
-/// vehicle's way goes the same way (about 45 deg).
+/// vehicle's way goes the same way (about 45 deg) ...
 const SAME_WAY_COS: f64 = 0.7;
+/// ... and one slower than this has stopped, which way its estimate points
+/// is noise, m/s. Below the planner's mover threshold (0.08 m/s), so only a
+/// leader that stopped is such (the planner keeps it a moving obstacle for
+/// a while: the vehicle waits behind it), never a slow walker crossing.
+const STOPPED_MPS: f64 = 0.07;
+
+/// Following a leader.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Following {
+    /// The speed that keeps the headway, m/s.
+    pub speed: f64,
+    /// The leader's track id.
+    pub leader: u32,
+}
 
 /// How the vehicle follows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,7 +65,7 @@ pub fn following_speed(
     heading: f64,
     free: &FreeSpace,
     movers: &[MovingObstacle],
-) -> Option<f64> {
+) -> Option<Following> {
     if !width_across(free, heading).is_some_and(|w| w < cfg.passage_width_m) {
         return None;
     }
@@ -65,13 +79,16 @@ pub fn following_speed(
             let speed = m.velocity[0].hypot(m.velocity[1]);
             let onwards = m.velocity[0] * c + m.velocity[1] * s;
             let in_lane = across < footprint.half_width + m.radius + cfg.lane_margin_m;
-            let same_way = speed > 0.0 && onwards >= SAME_WAY_COS * speed;
+            let same_way = speed < STOPPED_MPS || onwards >= SAME_WAY_COS * speed;
             (along > 0.0 && in_lane && same_way).then(|| {
                 let gap = along - footprint.half_length - m.radius - 2.0 * m.sigma;
-                ((gap - cfg.gap_m) / cfg.headway_s).max(0.0)
+                Following {
+                    speed: ((gap - cfg.gap_m) / cfg.headway_s).max(0.0),
+                    leader: m.id,
+                }
             })
         })
-        .reduce(f64::min)
+        .min_by(|a, b| a.speed.total_cmp(&b.speed))
 }
 
 #[cfg(test)]
@@ -125,11 +142,16 @@ mod tests {
         // Gap bumper to cart 1.0 + 2 s x 0.2 m/s = 1.4 m: the cart's speed.
         let at_headway = cart(0.5 + 0.5 + 1.4, 0.2);
         let v = following_speed(&CFG, Pose::default(), AGV, 0.0, &aisle(1.5), &[at_headway]);
-        assert!((v.expect("following") - 0.2).abs() < 1e-9, "{v:?}");
+        assert!((v.expect("following").speed - 0.2).abs() < 1e-9, "{v:?}");
+        assert_eq!(v.map(|f| f.leader), Some(7));
         // Closer: slower; at the standstill gap: stopped.
         let close = cart(0.5 + 0.5 + 1.0, 0.2);
         let v = following_speed(&CFG, Pose::default(), AGV, 0.0, &aisle(1.5), &[close]);
-        assert_eq!(v, Some(0.0));
+        assert_eq!(v.map(|f| f.speed), Some(0.0));
+        // A leader that has stopped is still followed: waited behind.
+        let stopped = cart(0.5 + 0.5 + 2.0, 0.03);
+        let v = following_speed(&CFG, Pose::default(), AGV, 0.0, &aisle(1.5), &[stopped]);
+        assert!(v.is_some_and(|f| (f.speed - 0.5).abs() < 1e-9), "{v:?}");
     }
 
     #[test]

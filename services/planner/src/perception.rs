@@ -33,38 +33,58 @@ pub fn moving_obstacles(
 ) {
     out.clear();
     for t in tracks.tracks() {
-        let state = TrackState::try_from(t.state);
-        let class = TrackClass::try_from(t.class);
-        if !matches!(state, Ok(TrackState::Confirmed | TrackState::Coasting))
-            || class != Ok(TrackClass::Moving)
-        {
+        if TrackClass::try_from(t.class) != Ok(TrackClass::Moving) {
             continue;
         }
-        let values = [
-            t.position_m[0],
-            t.position_m[1],
-            t.velocity_mps[0],
-            t.velocity_mps[1],
-        ];
-        if values.iter().any(|v| !v.is_finite()) || values[2].hypot(values[3]) < min_speed as f32 {
-            continue;
+        match obstacle(t, min_radius) {
+            Some(m) if m.velocity[0].hypot(m.velocity[1]) >= f64::from(min_speed as f32) => {
+                out.push(m);
+            }
+            _ => {}
         }
-        // Covariance over [x, vx, y, vy], row-major.
-        let c = |i: usize| f64::from(t.covariance[i * 4 + i]).max(0.0);
-        let extent = f64::from(t.extent_m[0].max(t.extent_m[1]));
-        out.push(MovingObstacle {
-            id: t.id,
-            position: [f64::from(values[0]), f64::from(values[1])],
-            velocity: [f64::from(values[2]), f64::from(values[3])],
-            radius: if extent.is_finite() {
-                (extent / 2.0).max(min_radius)
-            } else {
-                min_radius
-            },
-            sigma: c(0).max(c(2)).sqrt(),
-            velocity_sigma: c(1).max(c(3)).sqrt(),
-        });
     }
+}
+
+/// Track `id` of the list as an obstacle, whatever its class and speed,
+/// when it is confirmed (or coasting) and finite: a leader that stopped.
+pub fn tracked_obstacle(tracks: &TrackList, id: u32, min_radius: f64) -> Option<MovingObstacle> {
+    tracks
+        .tracks()
+        .iter()
+        .find(|t| t.id == id)
+        .and_then(|t| obstacle(t, min_radius))
+}
+
+/// A confirmed (or coasting) track with finite estimates as an obstacle.
+fn obstacle(t: &agv_shared::msg::Track, min_radius: f64) -> Option<MovingObstacle> {
+    let state = TrackState::try_from(t.state);
+    if !matches!(state, Ok(TrackState::Confirmed | TrackState::Coasting)) {
+        return None;
+    }
+    let values = [
+        t.position_m[0],
+        t.position_m[1],
+        t.velocity_mps[0],
+        t.velocity_mps[1],
+    ];
+    if values.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    // Covariance over [x, vx, y, vy], row-major.
+    let c = |i: usize| f64::from(t.covariance[i * 4 + i]).max(0.0);
+    let extent = f64::from(t.extent_m[0].max(t.extent_m[1]));
+    Some(MovingObstacle {
+        id: t.id,
+        position: [f64::from(values[0]), f64::from(values[1])],
+        velocity: [f64::from(values[2]), f64::from(values[3])],
+        radius: if extent.is_finite() {
+            (extent / 2.0).max(min_radius)
+        } else {
+            min_radius
+        },
+        sigma: c(0).max(c(2)).sqrt(),
+        velocity_sigma: c(1).max(c(3)).sqrt(),
+    })
 }
 
 /// The scan's valid returns within `range_m`, in the world frame, in beam

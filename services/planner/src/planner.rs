@@ -7,7 +7,9 @@
 //! waits for them rather than guessing.
 use crate::collision::{Footprint, predict};
 use crate::free_space::FreeSpace;
-use crate::perception::{MovingObstacle, field_of_view, moving_obstacles, static_points};
+use crate::perception::{
+    MovingObstacle, field_of_view, moving_obstacles, static_points, tracked_obstacle,
+};
 use crate::tangent_bug::{Behaviour, BugConfig, TangentBug};
 use crate::velocity::{Action, Policy, PolicyConfig, Vehicle};
 use agv_shared::geometry::{Pose, dist, wrap_angle as wrap};
@@ -249,7 +251,36 @@ pub struct Planner {
     goal: Option<[f64; 2]>,
     arrived: bool,
     unreachable: bool,
+    /// The track followed in a passage.
+    leader: Option<Leader>,
 }
+
+/// The track followed in a passage: since when it has been followed while
+/// moving, and when it last moved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Leader {
+    id: u32,
+    moving_since_ns: u64,
+    moved_ns: u64,
+}
+
+impl Leader {
+    /// Whether it is still kept a moving obstacle though it stopped: only
+    /// one followed moving for a while (a false track on a pallet's corner
+    /// that "moves" for a moment must not hide the pallet from tangent bug).
+    fn kept(&self, now_ns: u64) -> bool {
+        age_s(self.moved_ns, self.moving_since_ns) >= LEADER_MOVED_S
+            && age_s(now_ns, self.moved_ns) <= STOPPED_LEADER_S
+    }
+}
+
+/// A leader that stops (a cart waiting in an aisle) stays a moving
+/// obstacle this long after it last moved, s: the vehicle waits behind it
+/// instead of planning round it through the racks, or back out of the
+/// aisle. After that it is static geometry like anything else standing.
+const STOPPED_LEADER_S: f64 = 30.0;
+/// ... when it was followed moving for at least this long, s.
+const LEADER_MOVED_S: f64 = 3.0;
 
 fn age_s(now_ns: u64, stamp_ns: u64) -> f64 {
     now_ns.saturating_sub(stamp_ns) as f64 * 1e-9
@@ -268,6 +299,7 @@ impl Planner {
             goal: None,
             arrived: false,
             unreachable: false,
+            leader: None,
         }
     }
 
@@ -365,6 +397,13 @@ impl Planner {
             cfg.min_mover_speed_mps,
             &mut self.movers,
         );
+        if let Some(leader) = self.leader
+            && leader.kept(now_ns)
+            && !self.movers.iter().any(|m| m.id == leader.id)
+            && let Some(stopped) = tracked_obstacle(tracks, leader.id, cfg.min_obstacle_radius_m)
+        {
+            self.movers.push(stopped);
+        }
         static_points(
             scan,
             pose,
@@ -411,6 +450,23 @@ impl Planner {
         let choice = self
             .policy
             .choose(&vehicle, bug.heading, nominal, &self.free, &self.movers);
+        self.leader = choice.leader.map(|id| {
+            let moving = self.movers.iter().any(|m| {
+                m.id == id && m.velocity[0].hypot(m.velocity[1]) >= cfg.min_mover_speed_mps
+            });
+            match self.leader {
+                Some(was) if was.id == id && moving => Leader {
+                    moved_ns: now_ns,
+                    ..was
+                },
+                Some(was) if was.id == id => was,
+                _ => Leader {
+                    id,
+                    moving_since_ns: now_ns,
+                    moved_ns: now_ns,
+                },
+            }
+        });
         // Turn first, then drive: full speed only when roughly aligned.
         let err = wrap(choice.heading - pose.heading).abs();
         let align = ((cfg.heading_stop_rad - err) / (cfg.heading_stop_rad - cfg.heading_full_rad))

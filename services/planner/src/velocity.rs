@@ -151,6 +151,9 @@ pub struct Choice {
     /// Time to the first predicted contact on the nominal candidate, s
     /// (None: none within the horizon).
     pub nominal_contact_s: Option<f64>,
+    /// The track followed in a passage, if any (its speed capped this
+    /// choice's).
+    pub leader: Option<u32>,
 }
 
 /// The vehicle's state for the rollout.
@@ -227,9 +230,11 @@ impl Policy {
             nominal_heading,
             free,
             movers,
-        )
-        .filter(|v| *v < nominal_speed);
-        let nominal_speed = following.unwrap_or(nominal_speed);
+        );
+        // The leader is the leader whether or not its headway binds yet.
+        let leader = following.map(|f| f.leader);
+        let following = following.filter(|f| f.speed < nominal_speed);
+        let nominal_speed = following.map_or(nominal_speed, |f| f.speed);
         let nominal_contact =
             self.first_contact(vehicle, nominal_heading, nominal_speed, movers, 0.0);
         let choice = |heading, speed, action| Choice {
@@ -237,6 +242,7 @@ impl Policy {
             speed,
             action,
             nominal_contact_s: nominal_contact,
+            leader,
         };
         // 0. In a passage, someone head-on: stand aside.
         if let Some((heading, speed)) = self.stand_aside(vehicle, nominal_heading, free, movers) {

@@ -25,6 +25,10 @@ use core::f64::consts::FRAC_PI_2;
 /// An obstacle whose velocity is within this angle's cosine of the
 /// reverse of the vehicle's way comes head-on (about 45 deg).
 const ONCOMING_COS: f64 = 0.7;
+/// Slower than this, an obstacle is not coming: it stands (a stopped
+/// leader the planner keeps as a moving obstacle has a noisy velocity of a
+/// few cm/s that may point anywhere), m/s.
+const WALKING_MPS: f64 = 0.1;
 /// The predicted meeting point is taken at most this far ahead, s.
 const MEETING_HORIZON_S: f64 = 6.0;
 /// Within this of its place across, the vehicle is there, m.
@@ -126,7 +130,7 @@ impl Yielding {
                 let closing = -ahead + speed.max(0.0);
                 (gap < cfg.trigger_m || gap < closing * cfg.trigger_s)
                     && along > 0.0
-                    && its_speed > 0.0
+                    && its_speed >= WALKING_MPS
                     && -ahead >= ONCOMING_COS * its_speed
                     && band.0 < 0.0
                     && band.1 > 0.0

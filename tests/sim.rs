@@ -141,7 +141,8 @@ fn a_person_who_walks_into_the_corridor_and_stands_is_passed_not_parked_before()
 #[test]
 fn through_the_door_straight_and_near_its_centre_after_the_person() {
     let r = assert_success("door-person");
-    passages::assert_never_stood_in_the_path(&r, 0.2, |t| 9.0 - 0.4 * (t - 20.0).clamp(0.0, 60.0));
+    let person_x = |t: f64| 9.0 - 0.4 * (t - 20.0).clamp(0.0, 60.0);
+    passages::assert_never_stood_in_the_path(&r, 0.2, person_x);
     // In the door (the wall is 0.4 m thick at x = 0, the door |y| < 1).
     let mut through = 0;
     for p in r.trajectory.iter().filter(|p| p[1].abs() < 0.5) {
@@ -150,6 +151,10 @@ fn through_the_door_straight_and_near_its_centre_after_the_person() {
         assert!(
             p[3].abs() < 15f64.to_radians(),
             "askew in the door at {p:?}"
+        );
+        assert!(
+            person_x(p[0]) < p[1],
+            "in the door before the person at {p:?}"
         );
     }
     assert!(through > 3, "drove through the door");

@@ -397,11 +397,13 @@ impl Planner {
             cfg.min_mover_speed_mps,
             &mut self.movers,
         );
+        let mut kept_leader = None;
         if let Some(leader) = self.leader
             && leader.kept(now_ns)
             && !self.movers.iter().any(|m| m.id == leader.id)
             && let Some(stopped) = tracked_obstacle(tracks, leader.id, cfg.min_obstacle_radius_m)
         {
+            kept_leader = Some(stopped.id);
             self.movers.push(stopped);
         }
         static_points(
@@ -451,9 +453,8 @@ impl Planner {
             .policy
             .choose(&vehicle, bug.heading, nominal, &self.free, &self.movers);
         self.leader = choice.leader.map(|id| {
-            let moving = self.movers.iter().any(|m| {
-                m.id == id && m.velocity[0].hypot(m.velocity[1]) >= cfg.min_mover_speed_mps
-            });
+            // Moving: a moving obstacle of the tracks' own, not the one kept.
+            let moving = kept_leader != Some(id) && self.movers.iter().any(|m| m.id == id);
             match self.leader {
                 Some(was) if was.id == id && moving => Leader {
                     moved_ns: now_ns,

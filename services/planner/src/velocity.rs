@@ -245,8 +245,10 @@ impl Policy {
             leader,
         };
         // 0. In a passage, someone head-on: stand aside.
-        if let Some((heading, speed)) = self.stand_aside(vehicle, nominal_heading, free, movers) {
-            return choice(heading, speed.min(nominal_speed), Action::Yield);
+        if let Some((heading, speed)) =
+            self.stand_aside(vehicle, nominal_heading, nominal_speed, free, movers)
+        {
+            return choice(heading, speed, Action::Yield);
         }
         let nominal_speed = nominal_speed.min(self.stoppable(free, nominal_heading));
         if movers.is_empty() || nominal_contact.is_none() {
@@ -328,6 +330,7 @@ impl Policy {
         &mut self,
         vehicle: &Vehicle,
         nominal_heading: f64,
+        nominal_speed: f64,
         free: &FreeSpace,
         movers: &[MovingObstacle],
     ) -> Option<(f64, f64)> {
@@ -353,7 +356,11 @@ impl Policy {
                 // Forward, the way along the passage must stop in time; the
                 // wall beside is kept off by the place itself (the slant
                 // towards it would see the 0.8 m disc touch it first).
+                // Capped first (a leader's headway, braking to arrive, an
+                // edge's limit), so that too slow to move aside is standing
+                // parallel, not turned towards the place at speed 0.
                 let speed = speed
+                    .min(nominal_speed)
                     .min(self.stoppable(free, axis))
                     .min(self.stoppable(free, heading));
                 match self.first_contact(vehicle, heading, speed, movers, 0.0) {

@@ -34,7 +34,9 @@ const MEETING_HORIZON_S: f64 = 6.0;
 /// Within this of its place across, the vehicle is there, m.
 const THERE_M: f64 = 0.05;
 /// Gone from the moving obstacles, or no longer coming head-on, this many
-/// cycles in a row (a second of scans): yielding ends.
+/// planner cycles in a row: yielding ends (a second at the 25 Hz of scans
+/// alone, half a second in a launched planner that also cycles on its
+/// 20 ms tick).
 const MISSING_CYCLES: u32 = 25;
 /// The place stays this much outside the free space's inflated disc, so
 /// the free distance along the passage stays meaningful there, m.

@@ -94,31 +94,22 @@ pub fn following_speed(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use core::f64::consts::PI;
 
     const AGV: Footprint = Footprint {
         half_length: 0.5,
         half_width: 0.3,
     };
+    /// Free space between two walls at y = +-`half`.
+    fn aisle(half: f64) -> FreeSpace {
+        crate::free_space::between_walls([0.0, 0.0], -half, half)
+    }
+
     const CFG: FollowConfig = FollowConfig {
         headway_s: 2.0,
         gap_m: 1.0,
         passage_width_m: 6.0,
         lane_margin_m: 0.5,
     };
-
-    /// Free space between two walls at y = +-`half`.
-    fn aisle(half: f64) -> FreeSpace {
-        let mut points = Vec::new();
-        for i in -200..=200 {
-            let x = f64::from(i) * 0.05;
-            points.push([x, half]);
-            points.push([x, -half]);
-        }
-        let mut fs = FreeSpace::new(360);
-        fs.compute([0.0, 0.0], &points, 0.8, 20.0, (-PI, PI));
-        fs
-    }
 
     fn cart(x: f64, vx: f64) -> MovingObstacle {
         MovingObstacle {

@@ -227,6 +227,21 @@ impl FreeSpace {
     }
 }
 
+/// Free space seen from `at` between two walls along x (x within 15 m) at
+/// y = `low` and y = `high`: a corridor or aisle for the policy's tests.
+#[cfg(test)]
+pub(crate) fn between_walls(at: [f64; 2], low: f64, high: f64) -> FreeSpace {
+    let mut points = Vec::new();
+    for i in -300..=300 {
+        let x = f64::from(i) * 0.05;
+        points.push([x, low]);
+        points.push([x, high]);
+    }
+    let mut fs = FreeSpace::new(360);
+    fs.compute(at, &points, 0.8, 20.0, (-PI, PI));
+    fs
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -629,19 +629,6 @@ mod tests {
         assert_ne!(c.action, Action::Nominal);
     }
 
-    /// Free space between walls at y = +-`half`, seen from the origin.
-    fn between_walls(half: f64) -> FreeSpace {
-        let mut points = Vec::new();
-        for i in -300..=300 {
-            let x = f64::from(i) * 0.05;
-            points.push([x, half]);
-            points.push([x, -half]);
-        }
-        let mut fs = FreeSpace::new(360);
-        fs.compute([0.0, 0.0], &points, 0.8, 20.0, (-PI, PI));
-        fs
-    }
-
     #[test]
     fn in_an_aisle_a_slow_cart_ahead_is_followed_not_steered_round() {
         let mut p = Policy::new(PolicyConfig::default());
@@ -649,7 +636,13 @@ mod tests {
             radius: 0.5,
             ..person([2.5, 0.0], [0.18, 0.0])
         };
-        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &between_walls(1.5), &[cart]);
+        let c = p.choose(
+            &vehicle(0.25),
+            0.0,
+            0.25,
+            &crate::free_space::between_walls([0.0, 0.0], -1.5, 1.5),
+            &[cart],
+        );
         assert_eq!(c.action, Action::Follow, "{c:?}");
         assert_eq!(c.heading, 0.0);
         assert!(c.speed < 0.25, "{c:?}");
@@ -662,7 +655,13 @@ mod tests {
     fn in_a_corridor_a_person_head_on_is_stood_aside_for_not_steered_round() {
         let mut p = Policy::new(PolicyConfig::default());
         let oncoming = person([6.0, 0.0], [-0.4, 0.0]);
-        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &between_walls(2.0), &[oncoming]);
+        let c = p.choose(
+            &vehicle(0.25),
+            0.0,
+            0.25,
+            &crate::free_space::between_walls([0.0, 0.0], -2.0, 2.0),
+            &[oncoming],
+        );
         assert_eq!(c.action, Action::Yield, "{c:?}");
         assert!(c.heading < -0.3, "towards the right: {c:?}");
         assert_eq!(p.yielding_to(), Some(1));

@@ -296,7 +296,6 @@ impl Yielding {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use core::f64::consts::PI;
 
     const AGV: Footprint = Footprint {
         half_length: 0.5,
@@ -313,18 +312,7 @@ mod tests {
         speed_mps: 0.2,
     };
 
-    /// A corridor between walls at y = `low` and `high`, seen from `at`.
-    fn corridor(at: [f64; 2], low: f64, high: f64) -> FreeSpace {
-        let mut points = Vec::new();
-        for i in -300..=300 {
-            let x = f64::from(i) * 0.05;
-            points.push([x, low]);
-            points.push([x, high]);
-        }
-        let mut fs = FreeSpace::new(360);
-        fs.compute(at, &points, 0.8, 20.0, (-PI, PI));
-        fs
-    }
+    use crate::free_space::between_walls as corridor;
 
     fn person(at: [f64; 2], velocity: [f64; 2]) -> MovingObstacle {
         MovingObstacle {

@@ -186,9 +186,10 @@ fn launch_drives_thesis_longitudinal_like_sim() {
 
 /// The narrow passages as processes (issue #17): the cart followed in the
 /// aisle, the person head-on in the corridor stood aside for, parallel,
-/// with the same checks as `agv sim`'s.
+/// the narrow door driven through centred, with the same checks as
+/// `agv sim`'s.
 #[test]
-fn launch_follows_in_the_aisle_and_stands_aside_in_the_corridor() {
+fn launch_follows_in_the_aisle_stands_aside_in_the_corridor_and_threads_the_door() {
     let _alone = one_mission_at_a_time();
     for (scenario, check) in [
         (
@@ -198,6 +199,10 @@ fn launch_follows_in_the_aisle_and_stands_aside_in_the_corridor() {
         (
             "corridor-head-on",
             crate::util::passages::assert_stood_aside_parallel,
+        ),
+        (
+            "door-narrow",
+            crate::util::passages::assert_through_the_narrow_door,
         ),
     ] {
         let d = TestDomain::new(&format!("mission-{scenario}"));

@@ -161,6 +161,11 @@ fn through_the_door_straight_and_near_its_centre_after_the_person() {
 }
 
 #[test]
+fn a_door_just_wider_than_the_vehicle_is_driven_through_centred_and_straight() {
+    passages::assert_through_the_narrow_door(&assert_success("door-narrow"));
+}
+
+#[test]
 fn behind_a_cart_that_stops_in_the_aisle_it_waits_inside_the_aisle() {
     let r = assert_success("aisle-cart-stops");
     for p in r.trajectory.iter().filter(|p| p[1].abs() < 12.0) {

@@ -104,3 +104,24 @@ pub fn assert_never_stood_in_the_path(r: &Report, path_y: f64, person_x: impl Fn
         );
     }
 }
+
+/// `door-narrow`: through the 1.4 m door in the wall at x = 0 (0.4 m
+/// thick) round y = 1.5, centred within 8 cm and aligned within 8 deg
+/// wherever the footprint is in the door (its 1 m length overlapping the
+/// wall), at least 0.3 m from everything, and near the straight line's
+/// time (the door is 2.5 m off it: the detour is 0.7 m).
+pub fn assert_through_the_narrow_door(r: &Report) {
+    assert!(r.min_clearance_m >= 0.3, "{}", r.summary());
+    let mut in_door = 0;
+    for p in r.trajectory.iter().filter(|p| p[1].abs() < 0.7) {
+        in_door += 1;
+        assert!((p[2] - 1.5).abs() < 0.08, "off the door's centre at {p:?}");
+        assert!(
+            wrap_angle(p[3]).abs() < 8f64.to_radians(),
+            "askew in the door at {p:?}"
+        );
+    }
+    // 1.4 m at 0.25 m/s, sampled at 10 Hz.
+    assert!(in_door > 40, "drove through the door: {}", r.summary());
+    assert!(r.time_ratio.expect("reached") < 1.2, "{}", r.summary());
+}

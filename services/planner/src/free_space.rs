@@ -74,6 +74,36 @@ impl FreeSpace {
         range: f64,
         fov: (f64, f64),
     ) {
+        self.compute_shape(origin, points, radius, None, range, fov);
+    }
+
+    /// Recomputes for the vehicle driving straight along each heading, turned
+    /// to it already: the strip it sweeps is `half_width` to either side, and
+    /// its front is `front` ahead of `origin`. Unlike the disc, a point beside
+    /// the vehicle's way never blocks it, so a gap as narrow as the strip is
+    /// open; turning is not modelled (a door is entered aligned).
+    pub fn compute_swept(
+        &mut self,
+        origin: [f64; 2],
+        points: &[[f64; 2]],
+        half_width: f64,
+        front: f64,
+        range: f64,
+        fov: (f64, f64),
+    ) {
+        self.compute_shape(origin, points, half_width, Some(front), range, fov);
+    }
+
+    /// The disc (`front` None) or the swept strip.
+    fn compute_shape(
+        &mut self,
+        origin: [f64; 2],
+        points: &[[f64; 2]],
+        radius: f64,
+        front: Option<f64>,
+        range: f64,
+        fov: (f64, f64),
+    ) {
         self.origin = origin;
         self.range = range;
         self.radius = radius;
@@ -93,7 +123,7 @@ impl FreeSpace {
             // sin_cos: at 1081 points a cycle, this part was most of a
             // planner cycle.
             let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
-            if dist.is_nan() || dist > range + radius {
+            if dist.is_nan() || dist > range + radius + front.unwrap_or(0.0) {
                 continue;
             }
             let angle = d[1].atan2(d[0]);
@@ -130,12 +160,16 @@ impl FreeSpace {
                 if !self.known[here] || cos_here < cos_half {
                     continue;
                 }
-                let hit = if dist <= radius {
-                    0.0
-                } else {
-                    let along = dist * cos_here;
-                    let perp = dist * sin_here;
-                    (along - (radius * radius - perp * perp).max(0.0).sqrt()).max(0.0)
+                let along = dist * cos_here;
+                let hit = match front {
+                    // The strip: within it (|perp| <= radius, ahead) the
+                    // front meets the point.
+                    Some(front) => (along - front).max(0.0),
+                    None if dist <= radius => 0.0,
+                    None => {
+                        let perp = dist * sin_here;
+                        (along - (radius * radius - perp * perp).max(0.0).sqrt()).max(0.0)
+                    }
                 };
                 if hit < self.free[here] {
                     self.free[here] = hit;
@@ -348,6 +382,59 @@ mod tests {
                 fs.free[k]
             );
         }
+    }
+
+    #[test]
+    fn every_swept_bin_is_the_distance_to_the_first_point_in_its_strip() {
+        let mut noise = agv_shared::noise::Noise::new(22);
+        let (half_width, front, range) = (0.45, 0.8, 20.0);
+        let origin = [-3.0, 1.0];
+        let points: Vec<[f64; 2]> = (0..400)
+            .map(|_| {
+                let (r, a) = (0.1 + 21.0 * noise.uniform(), noise.uniform() * TAU);
+                [origin[0] + r * a.cos(), origin[1] + r * a.sin()]
+            })
+            .collect();
+        let fov = (-2.2, 2.2);
+        let mut fs = FreeSpace::new(360);
+        fs.compute_swept(origin, &points, half_width, front, range, fov);
+        for k in 0..fs.bins() {
+            let h = fs.heading(k);
+            let known = wrap(h - fov.0).rem_euclid(TAU) <= fov.1 - fov.0;
+            let expected = if !known {
+                0.0
+            } else {
+                points
+                    .iter()
+                    .filter_map(|p| {
+                        let (dx, dy) = (p[0] - origin[0], p[1] - origin[1]);
+                        let along = dx * h.cos() + dy * h.sin();
+                        let perp = -dx * h.sin() + dy * h.cos();
+                        (along >= 0.0 && perp.abs() <= half_width)
+                            .then(|| (along - front).max(0.0))
+                    })
+                    .fold(range, f64::min)
+            };
+            assert!(
+                (fs.free[k] - expected).abs() < 1e-9,
+                "bin {k}: {} against {expected}",
+                fs.free[k]
+            );
+        }
+    }
+
+    #[test]
+    fn a_gap_just_wider_than_the_strip_is_open_though_the_disc_closes_it() {
+        let mut pts = wall(5.0, -3.0, -0.7);
+        pts.extend(wall(5.0, 0.7, 3.0));
+        let mut fs = FreeSpace::new(720);
+        fs.compute([0.0, 0.0], &pts, 0.8, 20.0, (-PI, PI));
+        assert!(fs.free(0.0) < 5.0, "the 0.8 m disc does not fit 1.4 m");
+        fs.compute_swept([0.0, 0.0], &pts, 0.65, 0.8, 20.0, (-PI, PI));
+        assert_eq!(fs.free(0.0), 20.0, "the 1.3 m strip does");
+        // Aimed at a jamb, the front stops short of it by its reach.
+        let at_jamb = (0.9f64).atan2(5.0);
+        assert!((fs.free(at_jamb) - (5.0 / at_jamb.cos() - 0.8)).abs() < 0.1);
     }
 
     #[test]

@@ -24,6 +24,7 @@
 pub mod collision;
 pub mod following;
 pub mod free_space;
+pub mod passage;
 pub mod node;
 pub mod perception;
 pub mod planner;

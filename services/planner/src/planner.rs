@@ -7,10 +7,11 @@
 //! waits for them rather than guessing.
 use crate::collision::{Footprint, predict};
 use crate::free_space::FreeSpace;
+use crate::passage::{self, Gap, PassageConfig, Phase};
 use crate::perception::{
     MovingObstacle, field_of_view, moving_obstacles, static_points, tracked_obstacle,
 };
-use crate::tangent_bug::{Behaviour, BugConfig, TangentBug};
+use crate::tangent_bug::{Behaviour, BugConfig, BugOutput, TangentBug};
 use crate::velocity::{Action, Policy, PolicyConfig, Vehicle};
 use agv_shared::geometry::{Pose, dist, wrap_angle as wrap};
 use agv_shared::msg::{
@@ -26,6 +27,8 @@ pub struct PlannerConfig {
     /// Radius of the disc the vehicle is inflated to against static
     /// geometry: half its width plus the clearance wanted, m.
     pub inflation_m: f64,
+    /// Side clearance in a gap narrower than the disc, m.
+    pub door_clearance_m: f64,
     /// Planning range (the thesis' 20 m), m.
     pub range_m: f64,
     /// Speed when nothing is in the way, m/s.
@@ -87,6 +90,7 @@ impl PlannerConfig {
                 half_width: v.footprint_width_m / 2.0,
             },
             inflation_m: p.inflation_m,
+            door_clearance_m: p.door_clearance_m,
             range_m: p.range_m,
             cruise_mps: p.cruise_mps.min(v.max_speed_mps),
             goal_tolerance_m: p.goal_tolerance_m,
@@ -253,7 +257,22 @@ pub struct Planner {
     unreachable: bool,
     /// The track followed in a passage.
     leader: Option<Leader>,
+    /// The free space of the footprint's own width driving straight (gaps
+    /// narrower than the disc are open in it).
+    narrow: FreeSpace,
+    /// The gap being driven through.
+    passage: Option<(Gap, Phase)>,
+    /// Gaps given up on for this goal (blocked once on the way): centres.
+    refused: Vec<[f64; 2]>,
 }
+
+/// Gaps given up on, at most (the oldest is forgotten first).
+const REFUSED_GAPS: usize = 8;
+/// A measurement of a gap is the same gap this close, m ...
+const SAME_GAP_M: f64 = 0.3;
+/// ... and one given up on is not tried again this close (measured from
+/// elsewhere its centre moves by a few beams' spacing), m.
+const REFUSED_GAP_M: f64 = 1.0;
 
 /// The track followed in a passage: since when it has been followed while
 /// moving, and when it last moved.
@@ -300,7 +319,102 @@ impl Planner {
             arrived: false,
             unreachable: false,
             leader: None,
+            narrow: FreeSpace::new(config.bins),
+            passage: None,
+            refused: Vec::with_capacity(REFUSED_GAPS),
         }
+    }
+
+    fn passage_config(&self) -> PassageConfig {
+        let c = &self.config;
+        PassageConfig::new(
+            c.footprint.half_width,
+            c.footprint.half_length,
+            c.door_clearance_m,
+            c.inflation_m,
+        )
+    }
+
+    /// The gap being driven through, and how far through.
+    pub fn passage(&self) -> Option<(Gap, Phase)> {
+        self.passage
+    }
+
+    /// The heading through a narrow gap, when one is being driven through
+    /// or is a better way than tangent bug's (`self.free` and
+    /// `self.points` are this cycle's).
+    fn through_gap(
+        &mut self,
+        pos: [f64; 2],
+        goal: [f64; 2],
+        bug: &BugOutput,
+        fov: (f64, f64),
+    ) -> Option<(f64, Phase)> {
+        let cfg = self.passage_config();
+        if self.passage.is_none() && bug.goal_visible {
+            return None;
+        }
+        let c = self.config;
+        self.narrow.compute_swept(
+            pos,
+            &self.points,
+            c.footprint.half_width,
+            c.footprint.half_length,
+            c.range_m,
+            fov,
+        );
+        let (gap, phase) = match self.passage {
+            Some((gap, was)) => (gap, gap.phase(pos, was, &cfg)),
+            None => {
+                let bug_cost = match bug.behaviour {
+                    Behaviour::MotionToGoal => dist(pos, bug.target) + dist(bug.target, goal),
+                    Behaviour::BoundaryFollowing => f64::INFINITY,
+                };
+                let gap = passage::find(
+                    pos,
+                    goal,
+                    bug_cost,
+                    &self.free,
+                    &self.narrow,
+                    &self.points,
+                    &cfg,
+                )
+                .filter(|g| !self.refused.iter().any(|r| dist(*r, g.centre) < REFUSED_GAP_M))?;
+                (gap, Phase::Approach)
+            }
+        };
+        if phase == Phase::Done {
+            self.passage = None;
+            self.bug.reset();
+            return None;
+        }
+        // Nearer, the jambs are measured better: a gap that turns out too
+        // narrow (or blocked) is given up before the vehicle is in it.
+        let gap = match phase {
+            Phase::Approach => {
+                let towards = (gap.centre[1] - pos[1]).atan2(gap.centre[0] - pos[0]);
+                match passage::measure(pos, towards, &self.free, &self.points, &cfg) {
+                    Some(seen) if dist(seen.centre, gap.centre) < SAME_GAP_M => seen,
+                    _ => gap,
+                }
+            }
+            Phase::Through | Phase::Done => gap,
+        };
+        if gap.width < cfg.fit_width() || !gap.clear(&self.points, &cfg) {
+            self.give_up(gap);
+            return None;
+        }
+        self.passage = Some((gap, phase));
+        Some((gap.heading(pos, phase, &cfg), phase))
+    }
+
+    fn give_up(&mut self, gap: Gap) {
+        if self.refused.len() == REFUSED_GAPS {
+            self.refused.remove(0);
+        }
+        self.refused.push(gap.centre);
+        // Tangent bug ran on all along: it carries on where it is.
+        self.passage = None;
     }
 
     /// The configuration.
@@ -335,6 +449,8 @@ impl Planner {
             self.goal = Some(target);
             self.bug.reset();
             self.policy.new_goal();
+            self.passage = None;
+            self.refused.clear();
             self.arrived = false;
             self.unreachable = false;
         }
@@ -414,15 +530,12 @@ impl Planner {
             cfg.mask_margin_m,
             &mut self.points,
         );
-        self.free.compute(
-            pos,
-            &self.points,
-            cfg.inflation_m,
-            cfg.range_m,
-            field_of_view(scan, pose),
-        );
+        let fov = field_of_view(scan, pose);
+        self.free
+            .compute(pos, &self.points, cfg.inflation_m, cfg.range_m, fov);
         let bug = self.bug.step(pos, target, &self.free, &self.points);
-        if bug.unreachable {
+        let through = self.through_gap(pos, target, &bug, fov);
+        if bug.unreachable && through.is_none() {
             self.unreachable = true;
             return Decision::stop(MissionState::Unreachable, None);
         }
@@ -449,9 +562,29 @@ impl Planner {
             speed: speed_now,
             footprint: cfg.footprint,
         };
-        let choice = self
-            .policy
-            .choose(&vehicle, bug.heading, nominal, &self.free, &self.movers);
+        let choice = match through {
+            // In the gap the disc's free space is closed: the policy sees
+            // the footprint's own, and may slow or stop on the centre line
+            // but not steer off it into a jamb.
+            Some((heading, Phase::Through)) => {
+                let mut choice =
+                    self.policy
+                        .choose(&vehicle, heading, nominal, &self.narrow, &self.movers);
+                if choice.heading != heading {
+                    choice.heading = heading;
+                    choice.speed = 0.0;
+                    choice.action = Action::Wait;
+                }
+                choice
+            }
+            Some((heading, _)) => {
+                self.policy
+                    .choose(&vehicle, heading, nominal, &self.free, &self.movers)
+            }
+            None => self
+                .policy
+                .choose(&vehicle, bug.heading, nominal, &self.free, &self.movers),
+        };
         self.leader = choice.leader.map(|id| {
             // Moving: a moving obstacle of the tracks' own, not the one kept.
             let moving = kept_leader != Some(id) && self.movers.iter().any(|m| m.id == id);

@@ -17,6 +17,10 @@ pub struct PlannerParams {
     /// The disc the vehicle is inflated to against static geometry: half
     /// its width plus the clearance wanted, m.
     pub inflation_m: f64,
+    /// Kept between the footprint's side and a jamb in a gap narrower than
+    /// the disc: a gap at least the footprint's width plus twice this is
+    /// driven through centred and straight, m.
+    pub door_clearance_m: f64,
     /// Planning range, m.
     pub range_m: f64,
     /// Goal tolerance when the goal gives none, m.
@@ -61,6 +65,7 @@ impl Default for PlannerParams {
             cruise_mps: 0.25,
             max_speed_mps: 0.5,
             inflation_m: 0.8,
+            door_clearance_m: 0.35,
             range_m: 20.0,
             goal_tolerance_m: 0.25,
             command_valid_s: 0.3,
@@ -218,6 +223,7 @@ impl PlannerParams {
             ("planner.cruise_mps", self.cruise_mps, 0.001, 10.0),
             ("planner.max_speed_mps", self.max_speed_mps, 0.001, 10.0),
             ("planner.inflation_m", self.inflation_m, 0.01, 10.0),
+            ("planner.door_clearance_m", self.door_clearance_m, 0.05, 10.0),
             ("planner.range_m", self.range_m, 0.1, 80.0),
             (
                 "planner.goal_tolerance_m",

@@ -166,6 +166,11 @@ fn a_door_just_wider_than_the_vehicle_is_driven_through_centred_and_straight() {
 }
 
 #[test]
+fn in_two_way_traffic_the_cart_ahead_is_followed_and_the_people_let_by() {
+    passages::assert_two_way_traffic_handled(&assert_success("corridor-two-way"));
+}
+
+#[test]
 fn behind_a_cart_that_stops_in_the_aisle_it_waits_inside_the_aisle() {
     let r = assert_success("aisle-cart-stops");
     for p in r.trajectory.iter().filter(|p| p[1].abs() < 12.0) {

@@ -125,3 +125,32 @@ pub fn assert_through_the_narrow_door(r: &Report) {
     assert!(in_door > 40, "drove through the door: {}", r.summary());
     assert!(r.time_ratio.expect("reached") < 1.2, "{}", r.summary());
 }
+
+/// `corridor-two-way`: the cart ahead (1 m long, from x = -12 m at
+/// 0.2 m/s until x = 16 m) is never come nearer than 0.8 m, bumper to
+/// bumper, and is followed close (within 2.5 m) at its speed for over 20 s;
+/// neither person walking the other way (y = 1.0 from 15 s, y = 1.1 from
+/// 25 s, 0.5 m/s from x = 13 m) finds the vehicle standing in their path.
+pub fn assert_two_way_traffic_handled(r: &Report) {
+    assert!(r.min_clearance_m >= 0.3, "{}", r.summary());
+    for (path_y, from) in [(1.0, 15.0), (1.1, 25.0)] {
+        assert_never_stood_in_the_path(r, path_y, move |t| {
+            13.0 - 0.5 * (t - from).clamp(0.0, 55.0)
+        });
+    }
+    let cart_x = |t: f64| (-12.0 + 0.2 * t).min(16.0);
+    let mut close_behind = 0;
+    for p in r.trajectory.iter().filter(|p| cart_x(p[0]) < 16.0) {
+        let gap = cart_x(p[0]) - p[1] - 1.0;
+        assert!(gap > 0.8, "{gap:.2} m behind the cart at {p:?}");
+        if gap < 2.5 && (p[4] - 0.2).abs() < 0.02 {
+            close_behind += 1;
+        }
+    }
+    assert!(
+        close_behind > 200,
+        "followed {close_behind} samples: {}",
+        r.summary()
+    );
+    assert!(r.time_ratio.expect("reached") < 1.4, "{}", r.summary());
+}

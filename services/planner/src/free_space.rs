@@ -410,8 +410,7 @@ mod tests {
                         let (dx, dy) = (p[0] - origin[0], p[1] - origin[1]);
                         let along = dx * h.cos() + dy * h.sin();
                         let perp = -dx * h.sin() + dy * h.cos();
-                        (along >= 0.0 && perp.abs() <= half_width)
-                            .then(|| (along - front).max(0.0))
+                        (along >= 0.0 && perp.abs() <= half_width).then(|| (along - front).max(0.0))
                     })
                     .fold(range, f64::min)
             };

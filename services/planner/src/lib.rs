@@ -24,8 +24,8 @@
 pub mod collision;
 pub mod following;
 pub mod free_space;
-pub mod passage;
 pub mod node;
+pub mod passage;
 pub mod perception;
 pub mod planner;
 pub mod route;

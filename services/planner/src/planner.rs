@@ -379,7 +379,12 @@ impl Planner {
                     &self.points,
                     &cfg,
                 )
-                .filter(|g| !self.refused.iter().any(|r| dist(*r, g.centre) < REFUSED_GAP_M))?;
+                .filter(|g| {
+                    !self
+                        .refused
+                        .iter()
+                        .any(|r| dist(*r, g.centre) < REFUSED_GAP_M)
+                })?;
                 (gap, Phase::Approach)
             }
         };

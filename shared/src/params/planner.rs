@@ -223,7 +223,12 @@ impl PlannerParams {
             ("planner.cruise_mps", self.cruise_mps, 0.001, 10.0),
             ("planner.max_speed_mps", self.max_speed_mps, 0.001, 10.0),
             ("planner.inflation_m", self.inflation_m, 0.01, 10.0),
-            ("planner.door_clearance_m", self.door_clearance_m, 0.05, 10.0),
+            (
+                "planner.door_clearance_m",
+                self.door_clearance_m,
+                0.05,
+                10.0,
+            ),
             ("planner.range_m", self.range_m, 0.1, 80.0),
             (
                 "planner.goal_tolerance_m",

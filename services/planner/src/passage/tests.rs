@@ -44,8 +44,14 @@ fn a_door_just_wider_than_the_vehicle_and_its_clearance_is_found_centred() {
     let gap = find_from([0.0, 0.0], [10.0, 0.0], &points).expect("the door");
     assert!((gap.width - 1.4).abs() < 0.01, "{gap:?}");
     assert!(dist(gap.centre, [5.0, 0.3]) < 0.3, "{gap:?}");
-    assert!((gap.frame([5.0, 0.3]).1).abs() < 0.01, "on the axis: {gap:?}");
-    assert!(gap.axis.abs() < 0.01, "at right angles to the wall: {gap:?}");
+    assert!(
+        (gap.frame([5.0, 0.3]).1).abs() < 0.01,
+        "on the axis: {gap:?}"
+    );
+    assert!(
+        gap.axis.abs() < 0.01,
+        "at right angles to the wall: {gap:?}"
+    );
 }
 
 #[test]
@@ -62,7 +68,10 @@ fn a_door_seen_obliquely_is_measured_across_its_jambs_not_along_the_view() {
     let points = wall_with_door(5.0, 0.0, 1.4);
     let gap = find_from([0.0, 2.5], [10.0, -2.0], &points).expect("the door");
     assert!((gap.width - 1.4).abs() < 0.02, "{gap:?}");
-    assert!(gap.axis.abs() < 0.05, "the wall's normal, not the view: {gap:?}");
+    assert!(
+        gap.axis.abs() < 0.05,
+        "the wall's normal, not the view: {gap:?}"
+    );
     assert!(gap.centre[1].abs() < 0.05, "{gap:?}");
 }
 
@@ -86,7 +95,18 @@ fn a_door_leading_away_from_the_goal_or_dearer_than_the_bug_is_not_taken() {
         None,
         "tangent bug knows a way as short"
     );
-    assert!(find([0.0, 0.0], [10.0, 0.0], 12.0, &wide, &narrow, &points, &config()).is_some());
+    assert!(
+        find(
+            [0.0, 0.0],
+            [10.0, 0.0],
+            12.0,
+            &wide,
+            &narrow,
+            &points,
+            &config()
+        )
+        .is_some()
+    );
 }
 
 #[test]

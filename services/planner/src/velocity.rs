@@ -34,6 +34,10 @@ use crate::perception::MovingObstacle;
 use crate::yielding::{YieldConfig, YieldStep, Yielding};
 use agv_shared::geometry::{Pose, wrap_angle as wrap};
 
+/// How standing aside may begin: in a passage only, or anywhere.
+type Begin =
+    fn(&YieldConfig, Pose, f64, Footprint, f64, &FreeSpace, &[MovingObstacle]) -> Option<Yielding>;
+
 /// The policy's tuning.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PolicyConfig {
@@ -245,9 +249,14 @@ impl Policy {
             leader,
         };
         // 0. In a passage, someone head-on: stand aside.
-        if let Some((heading, speed)) =
-            self.stand_aside(vehicle, nominal_heading, nominal_speed, free, movers)
-        {
+        if let Some((heading, speed)) = self.stand_aside(
+            vehicle,
+            nominal_heading,
+            nominal_speed,
+            free,
+            movers,
+            Yielding::begin,
+        ) {
             return choice(heading, speed, Action::Yield);
         }
         let nominal_speed = nominal_speed.min(self.stoppable(free, nominal_heading));
@@ -321,6 +330,21 @@ impl Policy {
             self.side = side;
             return choice(heading, speed, Action::SteerAround);
         }
+        // 5. Nothing of the thesis' is safe, and stopping here, in the way
+        // of someone coming head-on (a person through a door at walking
+        // pace: a probe had the vehicle stand turned across their way until
+        // they walked into it), is not either. Stand aside as in a
+        // passage, on open floor too, where the free space allows.
+        if let Some((heading, speed)) = self.stand_aside(
+            vehicle,
+            nominal_heading,
+            nominal_speed,
+            free,
+            movers,
+            Yielding::begin_in_the_open,
+        ) {
+            return choice(heading, speed, Action::Yield);
+        }
         choice(nominal_heading, 0.0, Action::NoSafeOption)
     }
 
@@ -333,11 +357,12 @@ impl Policy {
         nominal_speed: f64,
         free: &FreeSpace,
         movers: &[MovingObstacle],
+        begin: Begin,
     ) -> Option<(f64, f64)> {
         let cfg = self.config.yielding;
         let (pose, footprint) = (vehicle.pose, vehicle.footprint);
         let mut yielding = self.yielding.take().or_else(|| {
-            Yielding::begin(
+            begin(
                 &cfg,
                 pose,
                 vehicle.speed,
@@ -670,6 +695,29 @@ mod tests {
         let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[oncoming]);
         assert_eq!(c.action, Action::SteerAround, "{c:?}");
         assert_eq!(p.yielding_to(), None);
+    }
+
+    #[test]
+    fn on_open_floor_someone_fast_head_on_is_stood_aside_for_when_nothing_else_is_safe() {
+        // At 1.2 m/s from 8 m (a person through a door): nothing of the
+        // thesis' policy is safe any more, and stopping here is in their way.
+        let mut p = Policy::new(PolicyConfig::default());
+        let fast = person([8.0, 0.1], [-1.2, 0.0]);
+        let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[fast]);
+        assert_eq!(c.action, Action::Yield, "{c:?}");
+        assert!(c.heading < -0.3 && c.speed > 0.0, "to the right: {c:?}");
+        assert_eq!(p.yielding_to(), Some(1));
+        // Not for the false tracks that flicker on a pallet's corner close
+        // by, nor for someone slow: the thesis' policy as before.
+        for near_or_slow in [
+            person([4.0, 0.1], [-1.2, 0.0]),
+            person([8.0, 0.1], [-0.4, 0.0]),
+        ] {
+            let mut p = Policy::new(PolicyConfig::default());
+            let c = p.choose(&vehicle(0.25), 0.0, 0.25, &open(), &[near_or_slow]);
+            assert_ne!(c.action, Action::Yield, "{near_or_slow:?}: {c:?}");
+            assert_eq!(p.yielding_to(), None);
+        }
     }
 
     #[test]

@@ -29,6 +29,10 @@ const ONCOMING_COS: f64 = 0.7;
 /// leader the planner keeps as a moving obstacle has a noisy velocity of a
 /// few cm/s that may point anywhere), m/s.
 const WALKING_MPS: f64 = 0.1;
+/// On open floor only someone this fast ...
+const OPEN_WALKING_MPS: f64 = 0.5;
+/// ... and this far (bumper to them) is stood aside for, m.
+const OPEN_MIN_GAP_M: f64 = 4.0;
 /// The predicted meeting point is taken at most this far ahead, s.
 const MEETING_HORIZON_S: f64 = 6.0;
 /// Within this of its place across, the vehicle is there, m.
@@ -120,6 +124,59 @@ impl Yielding {
         if !width_across(free, heading).is_some_and(|w| w < cfg.passage_width_m) {
             return None;
         }
+        Self::begin_for(
+            cfg,
+            pose,
+            speed,
+            footprint,
+            heading,
+            free,
+            movers,
+            WALKING_MPS,
+            0.0,
+        )
+    }
+
+    /// As `begin`, on open floor too, for when nothing else the policy
+    /// knows is safe and standing where the vehicle is would be in the way
+    /// of someone coming head-on; only for one seen coming from afar at a
+    /// walking pace, not for the false tracks that flicker on the corners
+    /// of pallets close by (a probe in `clutter` stood for 280 s for one).
+    pub fn begin_in_the_open(
+        cfg: &YieldConfig,
+        pose: Pose,
+        speed: f64,
+        footprint: Footprint,
+        heading: f64,
+        free: &FreeSpace,
+        movers: &[MovingObstacle],
+    ) -> Option<Self> {
+        Self::begin_for(
+            cfg,
+            pose,
+            speed,
+            footprint,
+            heading,
+            free,
+            movers,
+            OPEN_WALKING_MPS,
+            OPEN_MIN_GAP_M,
+        )
+    }
+
+    /// Begins for someone at least `min_speed` fast and `min_gap` away.
+    #[allow(clippy::too_many_arguments)]
+    fn begin_for(
+        cfg: &YieldConfig,
+        pose: Pose,
+        speed: f64,
+        footprint: Footprint,
+        heading: f64,
+        free: &FreeSpace,
+        movers: &[MovingObstacle],
+        min_speed: f64,
+        min_gap: f64,
+    ) -> Option<Self> {
         let origin = [pose.x, pose.y];
         let oncoming = movers
             .iter()
@@ -132,7 +189,8 @@ impl Yielding {
                 let closing = -ahead + speed.max(0.0);
                 (gap < cfg.trigger_m || gap < closing * cfg.trigger_s)
                     && along > 0.0
-                    && its_speed >= WALKING_MPS
+                    && its_speed >= min_speed
+                    && gap >= min_gap
                     && -ahead >= ONCOMING_COS * its_speed
                     && band.0 < 0.0
                     && band.1 > 0.0

@@ -174,8 +174,9 @@ fn in_two_way_traffic_the_cart_ahead_is_followed_and_the_people_let_by() {
 fn someone_fast_through_the_door_is_stood_aside_for_on_open_floor_not_stood_before() {
     // At 1.2 m/s the thesis' policy has nothing safe left by 8 m; before,
     // the vehicle stood turned across the person's way until they walked
-    // into it. It passes with 0.25 m: below the 0.3 m yielding keeps where
-    // there is time (docs/planning.md).
+    // into it. It passes with 0.43 m; with other seeds and start times
+    // with as little as 0.25 m, below the 0.3 m yielding keeps where there
+    // is time (docs/planning.md).
     let r = assert_success("door-person-fast");
     let person_x = |t: f64| 9.0 - 1.2 * (t - 20.0).clamp(0.0, 60.0);
     passages::assert_never_stood_in_the_path(&r, 0.2, person_x);

@@ -48,6 +48,12 @@ impl PassageConfig {
     pub fn fit_width(&self) -> f64 {
         2.0 * (self.half_width + self.clearance)
     }
+
+    /// The narrowest measured width taken for a fit (measurements scatter
+    /// by a few centimetres), m.
+    pub fn fit_measured(&self) -> f64 {
+        self.fit_width() - MEASURED_WITHIN_M
+    }
 }
 
 /// A gap between two jambs: its centre, the heading through it (away from
@@ -92,7 +98,7 @@ impl Gap {
     /// along the axis, with the clearance to each side, from the entry
     /// point (its rear) to the exit (its front).
     pub fn clear(&self, points: &[[f64; 2]], cfg: &PassageConfig) -> bool {
-        let half = cfg.half_width + cfg.clearance - 1e-6;
+        let half = cfg.half_width + cfg.clearance - MEASURED_WITHIN_M;
         let from = -cfg.approach_m - cfg.half_length;
         let to = cfg.exit_m + cfg.half_length;
         !points.iter().any(|p| {
@@ -101,11 +107,31 @@ impl Gap {
         })
     }
 
-    /// The phase at `pos`, given the one before.
-    pub fn phase(&self, pos: [f64; 2], was: Phase, cfg: &PassageConfig) -> Phase {
+    /// The phase at `pos`, given the one before: through ends past the
+    /// exit, or sooner once past the gap's centre with nothing static
+    /// within the planner's disc nor beside the footprint in the gap's
+    /// band (its rear is out of the gap: the vehicle may turn again, and
+    /// steer round someone standing beyond).
+    pub fn phase(
+        &self,
+        pos: [f64; 2],
+        was: Phase,
+        points: &[[f64; 2]],
+        cfg: &PassageConfig,
+    ) -> Phase {
         let (s, e) = self.frame(pos);
+        let beside = |p: &[f64; 2]| {
+            let (along, across) = self.frame(*p);
+            (along - s).abs() <= cfg.half_length && across.abs() <= self.width / 2.0 + cfg.clearance
+        };
+        let free_to_turn = || {
+            points
+                .iter()
+                .all(|p| dist(*p, pos) > cfg.inflation && !beside(p))
+        };
         match was {
             _ if s > cfg.exit_m => Phase::Done,
+            Phase::Through if s > 0.0 && free_to_turn() => Phase::Done,
             Phase::Through | Phase::Done => Phase::Through,
             Phase::Approach
                 if dist(pos, self.on_axis(-cfg.approach_m)) < ENTRY_REACHED_M
@@ -133,6 +159,10 @@ impl Gap {
     }
 }
 
+/// Jambs are measured within this (the scanner's noise, a beam's spacing
+/// on them): the strip through is checked this much narrower, and a gap
+/// this much narrower than the fit still fits, m.
+const MEASURED_WITHIN_M: f64 = 0.05;
 /// The entry point counts as reached this close, m.
 const ENTRY_REACHED_M: f64 = 0.3;
 /// Past the entry's line and this close to the axis, the vehicle is on it, m.
@@ -250,7 +280,7 @@ pub fn measure(
         }
     }
     let (width, l, r) = closest?;
-    if width < cfg.fit_width() || width >= 2.0 * cfg.inflation {
+    if width < cfg.fit_measured() || width >= 2.0 * cfg.inflation {
         return None;
     }
     let centre = [(l[0] + r[0]) / 2.0, (l[1] + r[1]) / 2.0];

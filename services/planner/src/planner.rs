@@ -262,12 +262,14 @@ pub struct Planner {
     narrow: FreeSpace,
     /// The gap being driven through.
     passage: Option<(Gap, Phase)>,
-    /// Gaps given up on for this goal (blocked once on the way): centres.
-    refused: Vec<[f64; 2]>,
+    /// Gaps given up on (blocked once on the way): centres, and until when.
+    refused: Vec<([f64; 2], u64)>,
 }
 
-/// Gaps given up on, at most (the oldest is forgotten first).
+/// Gaps given up on, at most (the oldest is forgotten first) ...
 const REFUSED_GAPS: usize = 8;
+/// ... and for this long: whoever stood in the way may have gone, ns.
+const REFUSED_FOR_NS: u64 = 20_000_000_000;
 /// A measurement of a gap is the same gap this close, m ...
 const SAME_GAP_M: f64 = 0.3;
 /// ... and one given up on is not tried again this close (measured from
@@ -349,6 +351,7 @@ impl Planner {
         goal: [f64; 2],
         bug: &BugOutput,
         fov: (f64, f64),
+        now_ns: u64,
     ) -> Option<(f64, Phase)> {
         let cfg = self.passage_config();
         if self.passage.is_none() && bug.goal_visible {
@@ -364,7 +367,7 @@ impl Planner {
             fov,
         );
         let (gap, phase) = match self.passage {
-            Some((gap, was)) => (gap, gap.phase(pos, was, &cfg)),
+            Some((gap, was)) => (gap, gap.phase(pos, was, &self.points, &cfg)),
             None => {
                 let bug_cost = match bug.behaviour {
                     Behaviour::MotionToGoal => dist(pos, bug.target) + dist(bug.target, goal),
@@ -383,7 +386,7 @@ impl Planner {
                     !self
                         .refused
                         .iter()
-                        .any(|r| dist(*r, g.centre) < REFUSED_GAP_M)
+                        .any(|(r, until)| now_ns < *until && dist(*r, g.centre) < REFUSED_GAP_M)
                 })?;
                 (gap, Phase::Approach)
             }
@@ -405,19 +408,24 @@ impl Planner {
             }
             Phase::Through | Phase::Done => gap,
         };
-        if gap.width < cfg.fit_width() || !gap.clear(&self.points, &cfg) {
-            self.give_up(gap);
+        // In it, the vehicle cannot turn (the disc overlaps the jambs):
+        // whatever blocks the way through it waits for on the centre line.
+        if phase == Phase::Approach
+            && (gap.width < cfg.fit_measured() || !gap.clear(&self.points, &cfg))
+        {
+            self.give_up(gap, now_ns);
             return None;
         }
         self.passage = Some((gap, phase));
         Some((gap.heading(pos, phase, &cfg), phase))
     }
 
-    fn give_up(&mut self, gap: Gap) {
+    fn give_up(&mut self, gap: Gap, now_ns: u64) {
         if self.refused.len() == REFUSED_GAPS {
             self.refused.remove(0);
         }
-        self.refused.push(gap.centre);
+        self.refused
+            .push((gap.centre, now_ns.saturating_add(REFUSED_FOR_NS)));
         // Tangent bug ran on all along: it carries on where it is.
         self.passage = None;
     }
@@ -539,7 +547,7 @@ impl Planner {
         self.free
             .compute(pos, &self.points, cfg.inflation_m, cfg.range_m, fov);
         let bug = self.bug.step(pos, target, &self.free, &self.points);
-        let through = self.through_gap(pos, target, &bug, fov);
+        let through = self.through_gap(pos, target, &bug, fov, now_ns);
         if bug.unreachable && through.is_none() {
             self.unreachable = true;
             return Decision::stop(MissionState::Unreachable, None);

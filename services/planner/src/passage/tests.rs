@@ -57,6 +57,7 @@ fn a_door_just_wider_than_the_vehicle_and_its_clearance_is_found_centred() {
 #[test]
 fn doors_too_narrow_for_the_clearance_or_wide_enough_for_the_disc_are_not_passages() {
     let narrow_door = wall_with_door(5.0, 0.0, 1.2);
+    assert!(find_from([0.0, 0.0], [10.0, 0.0], &wall_with_door(5.0, 0.0, 1.3)).is_some());
     assert_eq!(find_from([0.0, 0.0], [10.0, 0.0], &narrow_door), None);
     // 2 m: the planner's own disc fits; tangent bug drives it as before.
     let wide_door = wall_with_door(5.0, 0.0, 2.0);
@@ -125,14 +126,15 @@ fn the_way_through_goes_to_the_entry_then_straight_along_the_centre_line() {
         axis: 0.0,
         width: 1.4,
     };
+    let door = wall_with_door(5.0, 0.0, 1.4);
     // Off to the side: to the entry point 2 m before the door.
     let pos = [1.0, 2.0];
-    assert_eq!(gap.phase(pos, Phase::Approach, &cfg), Phase::Approach);
+    assert_eq!(gap.phase(pos, Phase::Approach, &[], &cfg), Phase::Approach);
     let to_entry = gap.heading(pos, Phase::Approach, &cfg);
     assert!((to_entry - (-2.0f64).atan2(2.0)).abs() < 1e-9);
     // At the entry: through, and steered back onto the line.
     assert_eq!(
-        gap.phase([3.1, 0.05], Phase::Approach, &cfg),
+        gap.phase([3.1, 0.05], Phase::Approach, &door, &cfg),
         Phase::Through
     );
     let left_of_line = gap.heading([4.0, 0.2], Phase::Through, &cfg);
@@ -140,8 +142,35 @@ fn the_way_through_goes_to_the_entry_then_straight_along_the_centre_line() {
     let right_of_line = gap.heading([4.0, -0.2], Phase::Through, &cfg);
     assert!((right_of_line + left_of_line).abs() < 1e-12);
     // Through stays through, even off the line, until past the exit.
-    assert_eq!(gap.phase([5.0, 0.2], Phase::Through, &cfg), Phase::Through);
-    assert_eq!(gap.phase([7.1, 0.0], Phase::Through, &cfg), Phase::Done);
+    assert_eq!(
+        gap.phase([5.0, 0.2], Phase::Through, &door, &cfg),
+        Phase::Through
+    );
+    assert_eq!(
+        gap.phase([7.1, 0.0], Phase::Through, &door, &cfg),
+        Phase::Done
+    );
+    // Sooner, once free to turn: the far face (x = 5.4) more than the
+    // 0.8 m disc and the rear behind, or someone standing beyond could
+    // never be steered round.
+    assert_eq!(
+        gap.phase([5.6, 0.0], Phase::Through, &door, &cfg),
+        Phase::Through
+    );
+    assert_eq!(
+        gap.phase([5.85, 0.0], Phase::Through, &door, &cfg),
+        Phase::Through,
+        "the disc is clear, the rear is not out"
+    );
+    assert_eq!(
+        gap.phase([6.3, 0.0], Phase::Through, &door, &cfg),
+        Phase::Done
+    );
+    // Before the gap the disc is free too, but it is not yet through.
+    assert_eq!(
+        gap.phase([3.0, 0.0], Phase::Through, &door, &cfg),
+        Phase::Through
+    );
 }
 
 #[test]
@@ -154,5 +183,9 @@ fn the_strip_through_is_clear_of_the_jambs_only_when_wide_enough() {
     };
     assert!(gap(1.4).clear(&wall_with_door(5.0, 0.0, 1.4), &cfg));
     assert!(gap(1.3).clear(&wall_with_door(5.0, 0.0, 1.3), &cfg));
-    assert!(!gap(1.2).clear(&wall_with_door(5.0, 0.0, 1.2), &cfg));
+    assert!(
+        gap(1.25).clear(&wall_with_door(5.0, 0.0, 1.25), &cfg),
+        "measured within 5 cm"
+    );
+    assert!(!gap(1.15).clear(&wall_with_door(5.0, 0.0, 1.15), &cfg));
 }

@@ -337,23 +337,26 @@ mod tests {
         );
     }
 
-    #[test]
-    fn every_bin_is_the_distance_to_the_first_disc_it_meets() {
-        // Against the definition, bin by bin with the trigonometry done
-        // directly: the free distance along heading h is where a ray from
-        // the origin first enters a disc of `radius` round a point.
-        let mut noise = agv_shared::noise::Noise::new(21);
-        let (radius, range) = (0.8, 20.0);
+    /// 400 points scattered round `origin` (seeded), and `fs` computed
+    /// from them by `compute`, checked bin by bin against `hit`: the free
+    /// distance a point leaves along a heading, from its (along, perp,
+    /// distance) in the heading's frame, the trigonometry done directly.
+    fn assert_against_the_definition(
+        seed: u64,
+        origin: [f64; 2],
+        compute: impl Fn(&mut FreeSpace, &[[f64; 2]], (f64, f64)),
+        hit: impl Fn(f64, f64, f64) -> Option<f64>,
+    ) {
+        let mut noise = agv_shared::noise::Noise::new(seed);
         let points: Vec<[f64; 2]> = (0..400)
             .map(|_| {
-                let (r, a) = (0.3 + 19.0 * noise.uniform(), noise.uniform() * TAU);
-                [1.0 + r * a.cos(), -2.0 + r * a.sin()]
+                let (r, a) = (0.1 + 21.0 * noise.uniform(), noise.uniform() * TAU);
+                [origin[0] + r * a.cos(), origin[1] + r * a.sin()]
             })
             .collect();
-        let origin = [1.0, -2.0];
-        let fov = (-2.0, 2.5);
+        let (fov, range) = ((-2.0, 2.5), 20.0);
         let mut fs = FreeSpace::new(360);
-        fs.compute(origin, &points, radius, range, fov);
+        compute(&mut fs, &points, fov);
         for k in 0..fs.bins() {
             let h = fs.heading(k);
             let known = wrap(h - fov.0).rem_euclid(TAU) <= fov.1 - fov.0;
@@ -366,13 +369,7 @@ mod tests {
                         let (dx, dy) = (p[0] - origin[0], p[1] - origin[1]);
                         let along = dx * h.cos() + dy * h.sin();
                         let perp = -dx * h.sin() + dy * h.cos();
-                        let dist = dx.hypot(dy);
-                        if dist <= radius {
-                            // Towards it (within 90 deg) is blocked at once.
-                            return (along >= 0.0).then_some(0.0);
-                        }
-                        (along > 0.0 && perp.abs() <= radius)
-                            .then(|| (along - (radius * radius - perp * perp).sqrt()).max(0.0))
+                        hit(along, perp, dx.hypot(dy))
                     })
                     .fold(range, f64::min)
             };
@@ -385,41 +382,36 @@ mod tests {
     }
 
     #[test]
+    fn every_bin_is_the_distance_to_the_first_disc_it_meets() {
+        // Where a ray from the origin first enters a disc round a point.
+        let (origin, radius) = ([1.0, -2.0], 0.8);
+        assert_against_the_definition(
+            21,
+            origin,
+            |fs, points, fov| fs.compute(origin, points, radius, 20.0, fov),
+            |along, perp, dist| {
+                if dist <= radius {
+                    // Towards it (within 90 deg) is blocked at once.
+                    return (along >= 0.0).then_some(0.0);
+                }
+                (along > 0.0 && perp.abs() <= radius)
+                    .then(|| (along - (radius * radius - perp * perp).sqrt()).max(0.0))
+            },
+        );
+    }
+
+    #[test]
     fn every_swept_bin_is_the_distance_to_the_first_point_in_its_strip() {
-        let mut noise = agv_shared::noise::Noise::new(22);
-        let (half_width, front, range) = (0.45, 0.8, 20.0);
-        let origin = [-3.0, 1.0];
-        let points: Vec<[f64; 2]> = (0..400)
-            .map(|_| {
-                let (r, a) = (0.1 + 21.0 * noise.uniform(), noise.uniform() * TAU);
-                [origin[0] + r * a.cos(), origin[1] + r * a.sin()]
-            })
-            .collect();
-        let fov = (-2.2, 2.2);
-        let mut fs = FreeSpace::new(360);
-        fs.compute_swept(origin, &points, half_width, front, range, fov);
-        for k in 0..fs.bins() {
-            let h = fs.heading(k);
-            let known = wrap(h - fov.0).rem_euclid(TAU) <= fov.1 - fov.0;
-            let expected = if !known {
-                0.0
-            } else {
-                points
-                    .iter()
-                    .filter_map(|p| {
-                        let (dx, dy) = (p[0] - origin[0], p[1] - origin[1]);
-                        let along = dx * h.cos() + dy * h.sin();
-                        let perp = -dx * h.sin() + dy * h.cos();
-                        (along >= 0.0 && perp.abs() <= half_width).then(|| (along - front).max(0.0))
-                    })
-                    .fold(range, f64::min)
-            };
-            assert!(
-                (fs.free[k] - expected).abs() < 1e-9,
-                "bin {k}: {} against {expected}",
-                fs.free[k]
-            );
-        }
+        // Where the front first meets a point inside the strip.
+        let (origin, half_width, front) = ([-3.0, 1.0], 0.45, 0.8);
+        assert_against_the_definition(
+            22,
+            origin,
+            |fs, points, fov| fs.compute_swept(origin, points, half_width, front, 20.0, fov),
+            |along, perp, _| {
+                (along >= 0.0 && perp.abs() <= half_width).then(|| (along - front).max(0.0))
+            },
+        );
     }
 
     #[test]

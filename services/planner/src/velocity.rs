@@ -31,12 +31,8 @@ use crate::collision::Footprint;
 use crate::following::{FollowConfig, following_speed};
 use crate::free_space::FreeSpace;
 use crate::perception::MovingObstacle;
-use crate::yielding::{YieldConfig, YieldStep, Yielding};
+use crate::yielding::{Where, YieldConfig, YieldStep, Yielding};
 use agv_shared::geometry::{Pose, wrap_angle as wrap};
-
-/// How standing aside may begin: in a passage only, or anywhere.
-type Begin =
-    fn(&YieldConfig, Pose, f64, Footprint, f64, &FreeSpace, &[MovingObstacle]) -> Option<Yielding>;
 
 /// The policy's tuning.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -255,7 +251,7 @@ impl Policy {
             nominal_speed,
             free,
             movers,
-            Yielding::begin,
+            Where::Passage,
         ) {
             return choice(heading, speed, Action::Yield);
         }
@@ -341,7 +337,7 @@ impl Policy {
             nominal_speed,
             free,
             movers,
-            Yielding::begin_in_the_open,
+            Where::Open,
         ) {
             return choice(heading, speed, Action::Yield);
         }
@@ -357,12 +353,13 @@ impl Policy {
         nominal_speed: f64,
         free: &FreeSpace,
         movers: &[MovingObstacle],
-        begin: Begin,
+        place: Where,
     ) -> Option<(f64, f64)> {
         let cfg = self.config.yielding;
         let (pose, footprint) = (vehicle.pose, vehicle.footprint);
         let mut yielding = self.yielding.take().or_else(|| {
-            begin(
+            Yielding::begin(
+                place,
                 &cfg,
                 pose,
                 vehicle.speed,

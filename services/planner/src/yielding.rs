@@ -101,6 +101,18 @@ pub struct Yielding {
     missing: u32,
 }
 
+/// Where standing aside may begin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Where {
+    /// In a passage (under `passage_width_m` across), for anyone walking.
+    Passage,
+    /// Anywhere, when nothing else the policy knows is safe and standing
+    /// would be in the way: only for someone seen coming from afar at a
+    /// walking pace, not for the false tracks that flicker on the corners
+    /// of pallets close by (a probe in `clutter` stood for 280 s for one).
+    Open,
+}
+
 /// The frame along the axis through `origin`: (along, across).
 fn frame(origin: [f64; 2], axis: f64, p: [f64; 2]) -> (f64, f64) {
     let (s, c) = axis.sin_cos();
@@ -109,10 +121,14 @@ fn frame(origin: [f64; 2], axis: f64, p: [f64; 2]) -> (f64, f64) {
 }
 
 impl Yielding {
-    /// Starts yielding when the vehicle (at `speed`) is in a passage along
-    /// `heading` and an obstacle comes head-on in its lane within the
-    /// trigger distance or time; None otherwise.
+    /// Starts yielding when an obstacle comes head-on in the vehicle's
+    /// lane along `heading` within the trigger distance or time (at the
+    /// vehicle's `speed`), and the vehicle is in a passage (`Where::Passage`)
+    /// or anywhere (`Where::Open`, for someone fast and far enough); None
+    /// otherwise.
+    #[allow(clippy::too_many_arguments)]
     pub fn begin(
+        place: Where,
         cfg: &YieldConfig,
         pose: Pose,
         speed: f64,
@@ -121,62 +137,15 @@ impl Yielding {
         free: &FreeSpace,
         movers: &[MovingObstacle],
     ) -> Option<Self> {
-        if !width_across(free, heading).is_some_and(|w| w < cfg.passage_width_m) {
+        let (min_speed, min_gap) = match place {
+            Where::Passage => (WALKING_MPS, 0.0),
+            Where::Open => (OPEN_WALKING_MPS, OPEN_MIN_GAP_M),
+        };
+        if place == Where::Passage
+            && !width_across(free, heading).is_some_and(|w| w < cfg.passage_width_m)
+        {
             return None;
         }
-        Self::begin_for(
-            cfg,
-            pose,
-            speed,
-            footprint,
-            heading,
-            free,
-            movers,
-            WALKING_MPS,
-            0.0,
-        )
-    }
-
-    /// As `begin`, on open floor too, for when nothing else the policy
-    /// knows is safe and standing where the vehicle is would be in the way
-    /// of someone coming head-on; only for one seen coming from afar at a
-    /// walking pace, not for the false tracks that flicker on the corners
-    /// of pallets close by (a probe in `clutter` stood for 280 s for one).
-    pub fn begin_in_the_open(
-        cfg: &YieldConfig,
-        pose: Pose,
-        speed: f64,
-        footprint: Footprint,
-        heading: f64,
-        free: &FreeSpace,
-        movers: &[MovingObstacle],
-    ) -> Option<Self> {
-        Self::begin_for(
-            cfg,
-            pose,
-            speed,
-            footprint,
-            heading,
-            free,
-            movers,
-            OPEN_WALKING_MPS,
-            OPEN_MIN_GAP_M,
-        )
-    }
-
-    /// Begins for someone at least `min_speed` fast and `min_gap` away.
-    #[allow(clippy::too_many_arguments)]
-    fn begin_for(
-        cfg: &YieldConfig,
-        pose: Pose,
-        speed: f64,
-        footprint: Footprint,
-        heading: f64,
-        free: &FreeSpace,
-        movers: &[MovingObstacle],
-        min_speed: f64,
-        min_gap: f64,
-    ) -> Option<Self> {
         let origin = [pose.x, pose.y];
         let oncoming = movers
             .iter()
@@ -388,8 +357,17 @@ mod tests {
         // A 4 m corridor, the person 0.3 m left of the centre line.
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.3], [-0.4, 0.0]);
-        let y =
-            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
+        let y = Yielding::begin(
+            Where::Passage,
+            &CFG,
+            Pose::default(),
+            0.25,
+            AGV,
+            0.0,
+            &free,
+            &[p],
+        )
+        .expect("yields");
         assert_eq!(y.side(), -1.0, "the right has more room");
         // The place: beside the band (0.3 - 0.3 - 0.04 - 0.3 - 0.3 = -0.64)
         // and outside the 0.8 m disc at the wall (-2 + 0.85 = -1.15). On
@@ -401,8 +379,17 @@ mod tests {
     fn it_moves_aside_then_stands_parallel_then_goes_once_passed() {
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.0], [-0.4, 0.0]);
-        let mut y =
-            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
+        let mut y = Yielding::begin(
+            Where::Passage,
+            &CFG,
+            Pose::default(),
+            0.25,
+            AGV,
+            0.0,
+            &free,
+            &[p],
+        )
+        .expect("yields");
         match y.step(&CFG, Pose::default(), AGV, &free, &[p]) {
             Some(YieldStep::Move { heading, speed }) => {
                 assert!(
@@ -437,8 +424,17 @@ mod tests {
     fn noise_in_the_track_never_swings_the_place_back() {
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.0], [-0.4, 0.0]);
-        let mut y =
-            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
+        let mut y = Yielding::begin(
+            Where::Passage,
+            &CFG,
+            Pose::default(),
+            0.25,
+            AGV,
+            0.0,
+            &free,
+            &[p],
+        )
+        .expect("yields");
         assert_eq!(y.side(), -1.0, "both sides alike: keep right");
         let first = y.place;
         for k in 0..20 {
@@ -455,7 +451,16 @@ mod tests {
         let open = corridor([0.0, 0.0], -12.0, 12.0);
         let head_on = person([6.0, 0.0], [-0.4, 0.0]);
         assert_eq!(
-            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &open, &[head_on]),
+            Yielding::begin(
+                Where::Passage,
+                &CFG,
+                Pose::default(),
+                0.25,
+                AGV,
+                0.0,
+                &open,
+                &[head_on]
+            ),
             None
         );
         let free = corridor([0.0, 0.0], -2.0, 2.0);
@@ -466,7 +471,16 @@ mod tests {
             person([-3.0, 0.0], [-0.4, 0.0]),
         ] {
             assert_eq!(
-                Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[m]),
+                Yielding::begin(
+                    Where::Passage,
+                    &CFG,
+                    Pose::default(),
+                    0.25,
+                    AGV,
+                    0.0,
+                    &free,
+                    &[m]
+                ),
                 None,
                 "{m:?}"
             );
@@ -479,8 +493,17 @@ mod tests {
         // the wall allows 1.2 - 0.85 = 0.35 m.
         let free = corridor([0.0, 0.0], -1.2, 1.2);
         let p = person([5.0, 0.0], [-0.4, 0.0]);
-        let y =
-            Yielding::begin(&CFG, Pose::default(), 0.25, AGV, 0.0, &free, &[p]).expect("yields");
+        let y = Yielding::begin(
+            Where::Passage,
+            &CFG,
+            Pose::default(),
+            0.25,
+            AGV,
+            0.0,
+            &free,
+            &[p],
+        )
+        .expect("yields");
         assert!((y.place.abs() - 0.35).abs() < 0.03, "{}", y.place);
     }
 }

@@ -180,6 +180,17 @@ fn someone_fast_through_the_door_is_stood_aside_for_on_open_floor_not_stood_befo
     let r = assert_success("door-person-fast");
     let person_x = |t: f64| 9.0 - 1.2 * (t - 20.0).clamp(0.0, 60.0);
     passages::assert_never_stood_in_the_path(&r, 0.2, person_x);
+    // It did stand aside (not merely pass before they came): at rest, a
+    // metre or more off their line, while they were up to 8 m ahead.
+    let stood_aside = r
+        .trajectory
+        .iter()
+        .filter(|p| {
+            let ahead = person_x(p[0]) - p[1];
+            p[4].abs() < 0.02 && (p[2] - 0.2).abs() > 0.8 && (0.0..8.0).contains(&ahead)
+        })
+        .count();
+    assert!(stood_aside > 10, "stood aside for {stood_aside} samples");
 }
 
 #[test]

@@ -109,7 +109,7 @@ pub fn assert_never_stood_in_the_path(r: &Report, path_y: f64, person_x: impl Fn
 /// thick) round y = 1.5, centred within 8 cm and aligned within 8 deg
 /// wherever the footprint is in the door (its 1 m length overlapping the
 /// wall), at least 0.3 m from everything, and near the straight line's
-/// time (the door is 2.5 m off it: the detour is 0.7 m).
+/// time (the door is 2.75 m off it: the detour is 0.7 m).
 pub fn assert_through_the_narrow_door(r: &Report) {
     assert!(r.min_clearance_m >= 0.3, "{}", r.summary());
     let mut in_door = 0;

@@ -66,6 +66,9 @@ pub struct Gap {
     pub axis: f64,
     /// The jambs' distance, m.
     pub width: f64,
+    /// Along the axis from the centre, the last point seen on the jambs'
+    /// faces: where the gap ends, as far as the scan has shown, m.
+    pub far: f64,
 }
 
 /// Where the vehicle is relative to a gap.
@@ -80,12 +83,51 @@ pub enum Phase {
 }
 
 impl Gap {
+    /// A gap `width` wide round `centre`, through along `axis`, its jambs
+    /// seen no deeper than the centre yet.
+    pub fn new(centre: [f64; 2], axis: f64, width: f64) -> Self {
+        Self {
+            centre,
+            axis,
+            width,
+            far: 0.0,
+        }
+    }
+
     /// `p` in the gap's frame: along the axis from the centre, and to the
     /// left of it, m.
     pub fn frame(&self, p: [f64; 2]) -> (f64, f64) {
+        self.framer()(p)
+    }
+
+    /// `frame`, with the axis' sine and cosine taken once.
+    fn framer(&self) -> impl Fn([f64; 2]) -> (f64, f64) + use<> {
         let (s, c) = self.axis.sin_cos();
-        let d = [p[0] - self.centre[0], p[1] - self.centre[1]];
-        (d[0] * c + d[1] * s, -d[0] * s + d[1] * c)
+        let centre = self.centre;
+        move |p| {
+            let d = [p[0] - centre[0], p[1] - centre[1]];
+            (d[0] * c + d[1] * s, -d[0] * s + d[1] * c)
+        }
+    }
+
+    /// Whether `p` (in the gap's frame) lies on a jamb's face.
+    fn on_a_jamb(&self, across: f64) -> bool {
+        (across.abs() - self.width / 2.0).abs() <= JAMB_FACE_M
+    }
+
+    /// Remembers how deep the jambs go from `points` seen at `pos`: those
+    /// on their faces up to just beyond the vehicle's front (not whatever
+    /// stands in the way further on). The scanner, at the front, loses
+    /// them behind the vehicle: what it saw of them is kept.
+    pub fn remember_jambs(&mut self, pos: [f64; 2], points: &[[f64; 2]], cfg: &PassageConfig) {
+        let frame = self.framer();
+        let reach = frame(pos).0 + cfg.half_length + JAMB_FACE_M;
+        for p in points {
+            let (along, across) = frame(*p);
+            if along > self.far && along <= reach && self.on_a_jamb(across) {
+                self.far = along;
+            }
+        }
     }
 
     /// The point `along` the axis from the centre, world.
@@ -98,20 +140,20 @@ impl Gap {
     /// along the axis, with the clearance to each side, from the entry
     /// point (its rear) to the exit (its front).
     pub fn clear(&self, points: &[[f64; 2]], cfg: &PassageConfig) -> bool {
-        let half = cfg.half_width + cfg.clearance - MEASURED_WITHIN_M;
+        let half = cfg.fit_measured() / 2.0;
         let from = -cfg.approach_m - cfg.half_length;
         let to = cfg.exit_m + cfg.half_length;
+        let frame = self.framer();
         !points.iter().any(|p| {
-            let (s, e) = self.frame(*p);
+            let (s, e) = frame(*p);
             (from..=to).contains(&s) && e.abs() < half
         })
     }
 
     /// The phase at `pos`, given the one before: through ends past the
-    /// exit, or sooner once past the gap's centre with nothing static
-    /// within the planner's disc nor beside the footprint in the gap's
-    /// band (its rear is out of the gap: the vehicle may turn again, and
-    /// steer round someone standing beyond).
+    /// exit, or sooner once the rear is past the jambs as far as they were
+    /// seen (`far`) with nothing static within the planner's disc: the
+    /// vehicle may turn again, and steer round someone standing beyond.
     pub fn phase(
         &self,
         pos: [f64; 2],
@@ -120,18 +162,13 @@ impl Gap {
         cfg: &PassageConfig,
     ) -> Phase {
         let (s, e) = self.frame(pos);
-        let beside = |p: &[f64; 2]| {
-            let (along, across) = self.frame(*p);
-            (along - s).abs() <= cfg.half_length && across.abs() <= self.width / 2.0 + cfg.clearance
-        };
         let free_to_turn = || {
-            points
-                .iter()
-                .all(|p| dist(*p, pos) > cfg.inflation && !beside(p))
+            s - cfg.half_length > self.far + JAMB_FACE_M
+                && points.iter().all(|p| dist(*p, pos) > cfg.inflation)
         };
         match was {
             _ if s > cfg.exit_m => Phase::Done,
-            Phase::Through if s > 0.0 && free_to_turn() => Phase::Done,
+            Phase::Through if free_to_turn() => Phase::Done,
             Phase::Through | Phase::Done => Phase::Through,
             Phase::Approach
                 if dist(pos, self.on_axis(-cfg.approach_m)) < ENTRY_REACHED_M
@@ -163,6 +200,8 @@ impl Gap {
 /// on them): the strip through is checked this much narrower, and a gap
 /// this much narrower than the fit still fits, m.
 const MEASURED_WITHIN_M: f64 = 0.05;
+/// A point this close to a jamb's line across is on its face, m.
+const JAMB_FACE_M: f64 = 0.1;
 /// The entry point counts as reached this close, m.
 const ENTRY_REACHED_M: f64 = 0.3;
 /// Past the entry's line and this close to the axis, the vehicle is on it, m.
@@ -174,16 +213,22 @@ const SEES_BEYOND_M: f64 = 1.0;
 /// and this far to either side of the heading through, m.
 const JAMB_WINDOW_M: f64 = 1.0;
 const JAMB_SIDE_M: f64 = 2.0;
-/// A jamb is the points this close to the nearest one on its side, m.
+/// A jamb is the points this close to the nearest one on its side, m ...
 const JAMB_EXTENT_M: f64 = 1.0;
+/// ... at most this many (1 m of wall face at 1 cm spacing).
+const JAMB_POINTS: usize = 128;
+/// The entry point must lie this much inside the disc's free distance, m.
+const ENTRY_ROOM_M: f64 = 0.1;
 
 /// The gap to drive through from `pos` towards `goal`, if one is better
 /// than `bug_cost` (tangent bug's own estimate of the way, m): headings
 /// where `narrow` (the footprint's own width, no clearance) sees at least
 /// a metre further than `wide` (the planner's disc), whose jambs are at
-/// least `fit_width` and less than the disc's diameter apart, with the
-/// swept strip through clear, the entry point reachable on `wide`, and the
-/// exit closer to the goal than the vehicle is.
+/// least `fit_measured` and less than the disc's diameter apart, with the
+/// swept strip through clear, the entry point reachable on `wide`, the
+/// exit closer to the goal than the vehicle is, and not `skip`ped (given
+/// up on).
+#[allow(clippy::too_many_arguments)]
 pub fn find(
     pos: [f64; 2],
     goal: [f64; 2],
@@ -192,6 +237,7 @@ pub fn find(
     narrow: &FreeSpace,
     points: &[[f64; 2]],
     cfg: &PassageConfig,
+    skip: impl Fn(&Gap) -> bool,
 ) -> Option<Gap> {
     let n = narrow.bins();
     let sees = |k: usize| {
@@ -214,7 +260,9 @@ pub fn find(
         }
         k += len;
         let through = narrow.heading((first + len / 2) % n);
-        let Some(gap) = measure(pos, through, wide, points, cfg) else {
+        let Some(gap) = measure(pos, through, wide, points, cfg)
+            .filter(|g| (cfg.fit_measured()..2.0 * cfg.inflation).contains(&g.width))
+        else {
             continue;
         };
         let entry = gap.on_axis(-cfg.approach_m);
@@ -222,9 +270,12 @@ pub fn find(
         let to_entry = (entry[1] - pos[1]).atan2(entry[0] - pos[0]);
         let (s, e) = gap.frame(pos);
         let on_axis = s >= -cfg.approach_m && e.abs() < ON_AXIS_M;
-        let reachable = on_axis || wide.free(to_entry) >= dist(pos, entry) - 0.05;
+        // Reachable with room to spare: the policy stops its static margin
+        // short of where the free distance ends.
+        let reachable = on_axis || wide.free(to_entry) >= dist(pos, entry) + ENTRY_ROOM_M;
         let cost = dist(pos, entry) + dist(entry, exit) + dist(exit, goal);
         if !reachable
+            || skip(&gap)
             || !gap.clear(points, cfg)
             || dist(exit, goal) >= dist(pos, goal)
             || cost >= bug_cost
@@ -237,8 +288,9 @@ pub fn find(
     best.map(|(_, gap)| gap)
 }
 
-/// The gap seen along `through`: the nearest static points to either side
-/// of it around where the disc stops, then the closest pair across.
+/// The gap seen along `through`, whatever its width: the nearest static
+/// points to either side of it around where the disc stops, then the
+/// closest pair across (of at most `JAMB_POINTS` near each).
 pub fn measure(
     pos: [f64; 2],
     through: f64,
@@ -264,15 +316,26 @@ pub fn measure(
             .min_by(|a, b| local(a).1.abs().total_cmp(&local(b).1.abs()))
     };
     let (left, right) = (side_seed(true)?, side_seed(false)?);
-    let mut closest: Option<(f64, [f64; 2], [f64; 2])> = None;
-    for l in points
-        .iter()
-        .filter(|p| dist(**p, *left) <= JAMB_EXTENT_M && local(p).1 > 0.0)
-    {
-        for r in points
+    // Each jamb's points once, on the stack: the pairs are then cheap.
+    let jamb = |seed: &[f64; 2], left: bool| {
+        let mut near = [[0.0; 2]; JAMB_POINTS];
+        let mut count = 0;
+        for p in points
             .iter()
-            .filter(|p| dist(**p, *right) <= JAMB_EXTENT_M && local(p).1 <= 0.0)
+            .filter(|p| dist(**p, *seed) <= JAMB_EXTENT_M && (local(p).1 > 0.0) == left)
         {
+            if count == JAMB_POINTS {
+                break;
+            }
+            near[count] = *p;
+            count += 1;
+        }
+        (near, count)
+    };
+    let ((lefts, n_left), (rights, n_right)) = (jamb(left, true), jamb(right, false));
+    let mut closest: Option<(f64, [f64; 2], [f64; 2])> = None;
+    for l in &lefts[..n_left] {
+        for r in &rights[..n_right] {
             let d = dist(*l, *r);
             if closest.is_none_or(|(best, _, _)| d < best) {
                 closest = Some((d, *l, *r));
@@ -280,9 +343,6 @@ pub fn measure(
         }
     }
     let (width, l, r) = closest?;
-    if width < cfg.fit_measured() || width >= 2.0 * cfg.inflation {
-        return None;
-    }
     let centre = [(l[0] + r[0]) / 2.0, (l[1] + r[1]) / 2.0];
     // At right angles to the jambs, pointing away from the vehicle.
     let across = (l[1] - r[1]).atan2(l[0] - r[0]);
@@ -291,11 +351,14 @@ pub fn measure(
     if ahead < 0.0 {
         axis = wrap(axis + core::f64::consts::PI);
     }
-    Some(Gap {
-        centre,
-        axis,
-        width,
-    })
+    let mut gap = Gap::new(centre, axis, width);
+    for p in lefts[..n_left].iter().chain(&rights[..n_right]) {
+        let (along, across) = gap.frame(*p);
+        if along > gap.far && gap.on_a_jamb(across) {
+            gap.far = along;
+        }
+    }
+    Some(gap)
 }
 
 #[cfg(test)]

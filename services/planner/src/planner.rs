@@ -261,17 +261,40 @@ pub struct Planner {
     /// narrower than the disc are open in it).
     narrow: FreeSpace,
     /// The gap being driven through.
-    passage: Option<(Gap, Phase)>,
+    passage: Option<Passage>,
     /// Gaps given up on (blocked once on the way): centres, and until when.
     refused: Vec<([f64; 2], u64)>,
 }
 
+/// A gap being driven through, and how it is going.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Passage {
+    gap: Gap,
+    /// The gap's centre when it was found.
+    found_at: [f64; 2],
+    phase: Phase,
+    /// The furthest got in this phase (towards the entry, along the axis),
+    /// m, and when.
+    best_progress: f64,
+    progress_ns: u64,
+}
+
+/// Getting this much further is progress, m ...
+const PASSAGE_PROGRESS_M: f64 = 0.1;
+/// ... and none for this long, standing (slower than this, m/s), still
+/// free to turn, is giving up, ns.
+const PASSAGE_STALL_NS: u64 = 15_000_000_000;
+const HELD_MPS: f64 = 0.05;
+/// The front is outside the gap this far before the jambs, m.
+const JAMB_CLEAR_M: f64 = 0.1;
 /// Gaps given up on, at most (the oldest is forgotten first) ...
 const REFUSED_GAPS: usize = 8;
 /// ... and for this long: whoever stood in the way may have gone, ns.
 const REFUSED_FOR_NS: u64 = 20_000_000_000;
-/// A measurement of a gap is the same gap this close, m ...
+/// A measurement of a gap is the same gap this close, m, and this near
+/// its width, m ...
 const SAME_GAP_M: f64 = 0.3;
+const SAME_WIDTH_M: f64 = 0.15;
 /// ... and one given up on is not tried again this close (measured from
 /// elsewhere its centre moves by a few beams' spacing), m.
 const REFUSED_GAP_M: f64 = 1.0;
@@ -339,24 +362,111 @@ impl Planner {
 
     /// The gap being driven through, and how far through.
     pub fn passage(&self) -> Option<(Gap, Phase)> {
-        self.passage
+        self.passage.map(|p| (p.gap, p.phase))
     }
 
     /// The heading through a narrow gap, when one is being driven through
     /// or is a better way than tangent bug's (`self.free` and
-    /// `self.points` are this cycle's).
+    /// `self.points` are this cycle's; `self.narrow` is the footprint's
+    /// swept free space when the phase is through).
     fn through_gap(
         &mut self,
         pos: [f64; 2],
         goal: [f64; 2],
         bug: &BugOutput,
         fov: (f64, f64),
+        speed: f64,
         now_ns: u64,
     ) -> Option<(f64, Phase)> {
         let cfg = self.passage_config();
-        if self.passage.is_none() && bug.goal_visible {
+        // With the goal in sight on the disc no approach is needed; once
+        // on the axis the vehicle goes through (it cannot turn there).
+        let through_already = self.passage.is_some_and(|p| p.phase == Phase::Through);
+        if bug.goal_visible && !through_already {
+            self.passage = None;
             return None;
         }
+        let mut passage = match self.passage {
+            Some(passage) => passage,
+            None => self.find_gap(pos, goal, bug, fov, now_ns)?,
+        };
+        let phase = passage.gap.phase(pos, passage.phase, &self.points, &cfg);
+        if phase != passage.phase {
+            passage.best_progress = f64::NEG_INFINITY;
+        }
+        passage.phase = phase;
+        let (along, _) = passage.gap.frame(pos);
+        let progress = match phase {
+            Phase::Done => {
+                self.passage = None;
+                self.bug.reset();
+                return None;
+            }
+            Phase::Approach => {
+                // Nearer, the jambs are measured better: a gap that turns
+                // out too narrow (or blocked) is given up before the
+                // vehicle is in it.
+                let gap = passage.gap;
+                let towards = (gap.centre[1] - pos[1]).atan2(gap.centre[0] - pos[0]);
+                // The same gap: near where it was first found, about as wide
+                // (a person in it masks jamb points: the measure jumps; it
+                // must not wander off step by step).
+                if let Some(seen) = passage::measure(pos, towards, &self.free, &self.points, &cfg)
+                    && dist(seen.centre, passage.found_at) < SAME_GAP_M
+                    && (seen.width - gap.width).abs() < SAME_WIDTH_M
+                {
+                    passage.gap = Gap {
+                        far: seen.far.max(gap.far),
+                        ..seen
+                    };
+                }
+                if passage.gap.width < cfg.fit_measured() || !passage.gap.clear(&self.points, &cfg)
+                {
+                    self.give_up(passage.gap, now_ns);
+                    return None;
+                }
+                -dist(pos, passage.gap.on_axis(-cfg.approach_m))
+            }
+            Phase::Through => {
+                passage.gap.remember_jambs(pos, &self.points, &cfg);
+                let c = self.config;
+                self.narrow.compute_swept(
+                    pos,
+                    &self.points,
+                    c.footprint.half_width,
+                    c.footprint.half_length,
+                    c.range_m,
+                    fov,
+                );
+                along
+            }
+        };
+        // Driving (round someone coming through, say) is not being held up.
+        let held = speed.abs() < HELD_MPS;
+        if progress > passage.best_progress + PASSAGE_PROGRESS_M || !held {
+            passage.best_progress = passage.best_progress.max(progress);
+            passage.progress_ns = now_ns;
+        }
+        // Held up (someone standing in the door) while still free to turn:
+        // before the front is at the jambs, tangent bug may find another way.
+        let front_outside = phase == Phase::Approach || along + cfg.half_length < -JAMB_CLEAR_M;
+        if front_outside && now_ns.saturating_sub(passage.progress_ns) > PASSAGE_STALL_NS {
+            self.give_up(passage.gap, now_ns);
+            return None;
+        }
+        self.passage = Some(passage);
+        Some((passage.gap.heading(pos, phase, &cfg), phase))
+    }
+
+    /// A gap better than tangent bug's way, not given up on lately.
+    fn find_gap(
+        &mut self,
+        pos: [f64; 2],
+        goal: [f64; 2],
+        bug: &BugOutput,
+        fov: (f64, f64),
+        now_ns: u64,
+    ) -> Option<Passage> {
         let c = self.config;
         self.narrow.compute_swept(
             pos,
@@ -366,58 +476,32 @@ impl Planner {
             c.range_m,
             fov,
         );
-        let (gap, phase) = match self.passage {
-            Some((gap, was)) => (gap, gap.phase(pos, was, &self.points, &cfg)),
-            None => {
-                let bug_cost = match bug.behaviour {
-                    Behaviour::MotionToGoal => dist(pos, bug.target) + dist(bug.target, goal),
-                    Behaviour::BoundaryFollowing => f64::INFINITY,
-                };
-                let gap = passage::find(
-                    pos,
-                    goal,
-                    bug_cost,
-                    &self.free,
-                    &self.narrow,
-                    &self.points,
-                    &cfg,
-                )
-                .filter(|g| {
-                    !self
-                        .refused
-                        .iter()
-                        .any(|(r, until)| now_ns < *until && dist(*r, g.centre) < REFUSED_GAP_M)
-                })?;
-                (gap, Phase::Approach)
-            }
+        let bug_cost = match bug.behaviour {
+            Behaviour::MotionToGoal => dist(pos, bug.target) + dist(bug.target, goal),
+            Behaviour::BoundaryFollowing => f64::INFINITY,
         };
-        if phase == Phase::Done {
-            self.passage = None;
-            self.bug.reset();
-            return None;
-        }
-        // Nearer, the jambs are measured better: a gap that turns out too
-        // narrow (or blocked) is given up before the vehicle is in it.
-        let gap = match phase {
-            Phase::Approach => {
-                let towards = (gap.centre[1] - pos[1]).atan2(gap.centre[0] - pos[0]);
-                match passage::measure(pos, towards, &self.free, &self.points, &cfg) {
-                    Some(seen) if dist(seen.centre, gap.centre) < SAME_GAP_M => seen,
-                    _ => gap,
-                }
-            }
-            Phase::Through | Phase::Done => gap,
-        };
-        // In it, the vehicle cannot turn (the disc overlaps the jambs):
-        // whatever blocks the way through it waits for on the centre line.
-        if phase == Phase::Approach
-            && (gap.width < cfg.fit_measured() || !gap.clear(&self.points, &cfg))
-        {
-            self.give_up(gap, now_ns);
-            return None;
-        }
-        self.passage = Some((gap, phase));
-        Some((gap.heading(pos, phase, &cfg), phase))
+        let refused = &self.refused;
+        let gap = passage::find(
+            pos,
+            goal,
+            bug_cost,
+            &self.free,
+            &self.narrow,
+            &self.points,
+            &self.passage_config(),
+            |g| {
+                refused
+                    .iter()
+                    .any(|(r, until)| now_ns < *until && dist(*r, g.centre) < REFUSED_GAP_M)
+            },
+        )?;
+        Some(Passage {
+            gap,
+            found_at: gap.centre,
+            phase: Phase::Approach,
+            best_progress: f64::NEG_INFINITY,
+            progress_ns: now_ns,
+        })
     }
 
     fn give_up(&mut self, gap: Gap, now_ns: u64) {
@@ -462,7 +546,9 @@ impl Planner {
             self.goal = Some(target);
             self.bug.reset();
             self.policy.new_goal();
-            self.passage = None;
+            // A new goal mid-door (the next node of a route) goes on
+            // through: tangent bug's disc is closed between the jambs.
+            self.passage = self.passage.filter(|p| p.phase == Phase::Through);
             self.refused.clear();
             self.arrived = false;
             self.unreachable = false;
@@ -547,8 +633,12 @@ impl Planner {
         self.free
             .compute(pos, &self.points, cfg.inflation_m, cfg.range_m, fov);
         let bug = self.bug.step(pos, target, &self.free, &self.points);
-        let through = self.through_gap(pos, target, &bug, fov, now_ns);
-        if bug.unreachable && through.is_none() {
+        // Tangent bug's verdict is not taken on a cycle a passage was on
+        // (it ended, or was given up: tangent bug starts afresh, or the gap
+        // is tried again later).
+        let in_passage = self.passage.is_some();
+        let through = self.through_gap(pos, target, &bug, fov, speed_now, now_ns);
+        if bug.unreachable && through.is_none() && !in_passage {
             self.unreachable = true;
             return Decision::stop(MissionState::Unreachable, None);
         }

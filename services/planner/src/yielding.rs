@@ -421,6 +421,28 @@ mod tests {
     }
 
     #[test]
+    fn in_the_open_only_someone_fast_and_far_is_stood_aside_for() {
+        let mut open = FreeSpace::new(360);
+        open.compute(
+            [0.0, 0.0],
+            &[],
+            0.8,
+            20.0,
+            (-core::f64::consts::PI, core::f64::consts::PI),
+        );
+        let begin = |place, m: MovingObstacle| {
+            Yielding::begin(place, &CFG, Pose::default(), 0.25, AGV, 0.0, &open, &[m])
+        };
+        let fast_far = person([8.0, 0.1], [-1.2, 0.0]);
+        assert!(begin(Where::Open, fast_far).is_some());
+        assert!(begin(Where::Passage, fast_far).is_none(), "not a passage");
+        // A walker at 0.4 m/s, and a false track 3 m off on a pallet's
+        // corner "moving" fast, are the thesis' policy's.
+        assert!(begin(Where::Open, person([8.0, 0.1], [-0.4, 0.0])).is_none());
+        assert!(begin(Where::Open, person([3.5, 0.1], [-1.2, 0.0])).is_none());
+    }
+
+    #[test]
     fn noise_in_the_track_never_swings_the_place_back() {
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.0], [-0.4, 0.0]);

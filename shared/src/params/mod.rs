@@ -265,6 +265,20 @@ impl Params {
                 ),
             ));
         }
+        if v.footprint_width_m / 2.0 + p.door_clearance_m >= p.inflation_m {
+            // Else every gap it would take, the disc takes already: the
+            // feature would be off without a word.
+            return Err(fail(
+                "planner.door_clearance_m",
+                format!(
+                    "{} m plus half the footprint's width ({} m) must be less than \
+                     planner.inflation_m ({} m)",
+                    p.door_clearance_m,
+                    v.footprint_width_m / 2.0,
+                    p.inflation_m
+                ),
+            ));
+        }
         if ![25, 50].contains(&self.lms151.frequency_hz) {
             return Err(fail(
                 "lms151.frequency_hz",
@@ -446,6 +460,9 @@ mod tests {
         assert_eq!(e.key, "planner.policy.offsets_deg[3]");
         let e = parse("[planner]\nheading_full_deg = 75.0\n").expect_err("no turn band");
         assert_eq!(e.key, "planner.heading_stop_deg");
+        let e = parse("[planner]\ndoor_clearance_m = 0.5\n").expect_err("no door is narrower");
+        assert_eq!(e.key, "planner.door_clearance_m");
+        assert!(e.to_string().contains("0.5"), "{e}");
         let e = parse("[tracker]\nconfirm_window = 32\n").expect_err("u32 history");
         assert_eq!(e.key, "tracker.confirm_window");
         let e = parse("[wheels.fusion]\ngate_m = 1.0\n").expect_err("typo");

@@ -35,7 +35,16 @@ fn seen_from(pos: [f64; 2], points: &[[f64; 2]]) -> (FreeSpace, FreeSpace) {
 
 fn find_from(pos: [f64; 2], goal: [f64; 2], points: &[[f64; 2]]) -> Option<Gap> {
     let (wide, narrow) = seen_from(pos, points);
-    find(pos, goal, f64::INFINITY, &wide, &narrow, points, &config())
+    find(
+        pos,
+        goal,
+        f64::INFINITY,
+        &wide,
+        &narrow,
+        points,
+        &config(),
+        |_| false,
+    )
 }
 
 #[test]
@@ -59,7 +68,12 @@ fn doors_too_narrow_for_the_clearance_or_wide_enough_for_the_disc_are_not_passag
     let narrow_door = wall_with_door(5.0, 0.0, 1.2);
     assert!(find_from([0.0, 0.0], [10.0, 0.0], &wall_with_door(5.0, 0.0, 1.3)).is_some());
     assert_eq!(find_from([0.0, 0.0], [10.0, 0.0], &narrow_door), None);
-    // 2 m: the planner's own disc fits; tangent bug drives it as before.
+    // 1.7 m and 2 m: the planner's own disc fits; tangent bug drives it
+    // as before.
+    assert_eq!(
+        find_from([0.0, 0.0], [10.0, 0.0], &wall_with_door(5.0, 0.0, 1.7)),
+        None
+    );
     let wide_door = wall_with_door(5.0, 0.0, 2.0);
     assert_eq!(find_from([0.0, 0.0], [10.0, 0.0], &wide_door), None);
 }
@@ -91,11 +105,23 @@ fn a_door_leading_away_from_the_goal_or_dearer_than_the_bug_is_not_taken() {
             &wide,
             &narrow,
             &points,
-            &config()
+            &config(),
+            |_| false
         ),
         None,
         "tangent bug knows a way as short"
     );
+    let given_up = find(
+        [0.0, 0.0],
+        [10.0, 0.0],
+        12.0,
+        &wide,
+        &narrow,
+        &points,
+        &config(),
+        |gap| dist(gap.centre, [5.0, 0.0]) < 1.0,
+    );
+    assert_eq!(given_up, None, "the only gap was given up on");
     assert!(
         find(
             [0.0, 0.0],
@@ -104,7 +130,8 @@ fn a_door_leading_away_from_the_goal_or_dearer_than_the_bug_is_not_taken() {
             &wide,
             &narrow,
             &points,
-            &config()
+            &config(),
+            |_| false
         )
         .is_some()
     );
@@ -121,11 +148,7 @@ fn a_door_blocked_beyond_is_not_a_way_through() {
 #[test]
 fn the_way_through_goes_to_the_entry_then_straight_along_the_centre_line() {
     let cfg = config();
-    let gap = Gap {
-        centre: [5.0, 0.0],
-        axis: 0.0,
-        width: 1.4,
-    };
+    let mut gap = Gap::new([5.0, 0.0], 0.0, 1.4);
     let door = wall_with_door(5.0, 0.0, 1.4);
     // Off to the side: to the entry point 2 m before the door.
     let pos = [1.0, 2.0];
@@ -150,8 +173,21 @@ fn the_way_through_goes_to_the_entry_then_straight_along_the_centre_line() {
         gap.phase([7.1, 0.0], Phase::Through, &door, &cfg),
         Phase::Done
     );
-    // Sooner, once free to turn: the far face (x = 5.4) more than the
-    // 0.8 m disc and the rear behind, or someone standing beyond could
+    // The jambs' depth as seen on the way in (the far face at x = 5.4),
+    // not what stands beyond in the middle (a pallet at x = 7.3).
+    let mut seen = door.clone();
+    seen.extend((0..5).map(|i| [7.3, -0.1 + f64::from(i) * 0.05]));
+    gap.remember_jambs([4.0, 0.0], &seen, &cfg);
+    assert!(
+        (gap.far - 0.0).abs() < 1e-9,
+        "not yet beyond the front: {gap:?}"
+    );
+    gap.remember_jambs([5.0, 0.0], &seen, &cfg);
+    assert!((gap.far - 0.4).abs() < 1e-9, "{gap:?}");
+    gap.remember_jambs([6.5, 0.0], &seen, &cfg);
+    assert!((gap.far - 0.4).abs() < 1e-9, "{gap:?}");
+    // Sooner than the exit once free to turn: the rear past the far face
+    // and nothing within the 0.8 m disc, or someone standing beyond could
     // never be steered round.
     assert_eq!(
         gap.phase([5.6, 0.0], Phase::Through, &door, &cfg),
@@ -161,6 +197,11 @@ fn the_way_through_goes_to_the_entry_then_straight_along_the_centre_line() {
         gap.phase([5.85, 0.0], Phase::Through, &door, &cfg),
         Phase::Through,
         "the disc is clear, the rear is not out"
+    );
+    assert_eq!(
+        gap.phase([5.95, 0.0], Phase::Through, &[], &cfg),
+        Phase::Through,
+        "the jambs out of the scanner's sight behind: as remembered"
     );
     assert_eq!(
         gap.phase([6.3, 0.0], Phase::Through, &door, &cfg),
@@ -176,11 +217,7 @@ fn the_way_through_goes_to_the_entry_then_straight_along_the_centre_line() {
 #[test]
 fn the_strip_through_is_clear_of_the_jambs_only_when_wide_enough() {
     let cfg = config();
-    let gap = |width: f64| Gap {
-        centre: [5.0, 0.0],
-        axis: 0.0,
-        width,
-    };
+    let gap = |width: f64| Gap::new([5.0, 0.0], 0.0, width);
     assert!(gap(1.4).clear(&wall_with_door(5.0, 0.0, 1.4), &cfg));
     assert!(gap(1.3).clear(&wall_with_door(5.0, 0.0, 1.3), &cfg));
     assert!(

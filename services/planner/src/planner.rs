@@ -429,15 +429,7 @@ impl Planner {
             }
             Phase::Through => {
                 passage.gap.remember_jambs(pos, &self.points, &cfg);
-                let c = self.config;
-                self.narrow.compute_swept(
-                    pos,
-                    &self.points,
-                    c.footprint.half_width,
-                    c.footprint.half_length,
-                    c.range_m,
-                    fov,
-                );
+                self.compute_narrow(pos, fov);
                 along
             }
         };
@@ -458,15 +450,8 @@ impl Planner {
         Some((passage.gap.heading(pos, phase, &cfg), phase))
     }
 
-    /// A gap better than tangent bug's way, not given up on lately.
-    fn find_gap(
-        &mut self,
-        pos: [f64; 2],
-        goal: [f64; 2],
-        bug: &BugOutput,
-        fov: (f64, f64),
-        now_ns: u64,
-    ) -> Option<Passage> {
+    /// The footprint's own swept free space from this cycle's points.
+    fn compute_narrow(&mut self, pos: [f64; 2], fov: (f64, f64)) {
         let c = self.config;
         self.narrow.compute_swept(
             pos,
@@ -476,6 +461,18 @@ impl Planner {
             c.range_m,
             fov,
         );
+    }
+
+    /// A gap better than tangent bug's way, not given up on lately.
+    fn find_gap(
+        &mut self,
+        pos: [f64; 2],
+        goal: [f64; 2],
+        bug: &BugOutput,
+        fov: (f64, f64),
+        now_ns: u64,
+    ) -> Option<Passage> {
+        self.compute_narrow(pos, fov);
         let bug_cost = match bug.behaviour {
             Behaviour::MotionToGoal => dist(pos, bug.target) + dist(bug.target, goal),
             Behaviour::BoundaryFollowing => f64::INFINITY,

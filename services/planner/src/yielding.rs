@@ -324,6 +324,21 @@ impl Yielding {
 mod tests {
     use super::*;
 
+    /// Yielding begun in a passage by the vehicle at the origin, heading
+    /// along x at 0.25 m/s.
+    fn begin_here(free: &FreeSpace, movers: &[MovingObstacle]) -> Option<Yielding> {
+        Yielding::begin(
+            Where::Passage,
+            &CFG,
+            Pose::default(),
+            0.25,
+            AGV,
+            0.0,
+            free,
+            movers,
+        )
+    }
+
     const AGV: Footprint = Footprint {
         half_length: 0.5,
         half_width: 0.3,
@@ -357,17 +372,7 @@ mod tests {
         // A 4 m corridor, the person 0.3 m left of the centre line.
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.3], [-0.4, 0.0]);
-        let y = Yielding::begin(
-            Where::Passage,
-            &CFG,
-            Pose::default(),
-            0.25,
-            AGV,
-            0.0,
-            &free,
-            &[p],
-        )
-        .expect("yields");
+        let y = begin_here(&free, &[p]).expect("yields");
         assert_eq!(y.side(), -1.0, "the right has more room");
         // The place: beside the band (0.3 - 0.3 - 0.04 - 0.3 - 0.3 = -0.64)
         // and outside the 0.8 m disc at the wall (-2 + 0.85 = -1.15). On
@@ -379,17 +384,7 @@ mod tests {
     fn it_moves_aside_then_stands_parallel_then_goes_once_passed() {
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.0], [-0.4, 0.0]);
-        let mut y = Yielding::begin(
-            Where::Passage,
-            &CFG,
-            Pose::default(),
-            0.25,
-            AGV,
-            0.0,
-            &free,
-            &[p],
-        )
-        .expect("yields");
+        let mut y = begin_here(&free, &[p]).expect("yields");
         match y.step(&CFG, Pose::default(), AGV, &free, &[p]) {
             Some(YieldStep::Move { heading, speed }) => {
                 assert!(
@@ -446,17 +441,7 @@ mod tests {
     fn noise_in_the_track_never_swings_the_place_back() {
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         let p = person([6.0, 0.0], [-0.4, 0.0]);
-        let mut y = Yielding::begin(
-            Where::Passage,
-            &CFG,
-            Pose::default(),
-            0.25,
-            AGV,
-            0.0,
-            &free,
-            &[p],
-        )
-        .expect("yields");
+        let mut y = begin_here(&free, &[p]).expect("yields");
         assert_eq!(y.side(), -1.0, "both sides alike: keep right");
         let first = y.place;
         for k in 0..20 {
@@ -472,19 +457,7 @@ mod tests {
     fn open_floor_far_away_or_same_way_is_not_yielded_to() {
         let open = corridor([0.0, 0.0], -12.0, 12.0);
         let head_on = person([6.0, 0.0], [-0.4, 0.0]);
-        assert_eq!(
-            Yielding::begin(
-                Where::Passage,
-                &CFG,
-                Pose::default(),
-                0.25,
-                AGV,
-                0.0,
-                &open,
-                &[head_on]
-            ),
-            None
-        );
+        assert_eq!(begin_here(&open, &[head_on]), None);
         let free = corridor([0.0, 0.0], -2.0, 2.0);
         for m in [
             person([12.0, 0.0], [-0.4, 0.0]),
@@ -492,20 +465,7 @@ mod tests {
             person([6.0, 1.6], [-0.4, 0.0]),
             person([-3.0, 0.0], [-0.4, 0.0]),
         ] {
-            assert_eq!(
-                Yielding::begin(
-                    Where::Passage,
-                    &CFG,
-                    Pose::default(),
-                    0.25,
-                    AGV,
-                    0.0,
-                    &free,
-                    &[m]
-                ),
-                None,
-                "{m:?}"
-            );
+            assert_eq!(begin_here(&free, &[m]), None, "{m:?}");
         }
     }
 
@@ -515,17 +475,7 @@ mod tests {
         // the wall allows 1.2 - 0.85 = 0.35 m.
         let free = corridor([0.0, 0.0], -1.2, 1.2);
         let p = person([5.0, 0.0], [-0.4, 0.0]);
-        let y = Yielding::begin(
-            Where::Passage,
-            &CFG,
-            Pose::default(),
-            0.25,
-            AGV,
-            0.0,
-            &free,
-            &[p],
-        )
-        .expect("yields");
+        let y = begin_here(&free, &[p]).expect("yields");
         assert!((y.place.abs() - 0.35).abs() < 0.03, "{}", y.place);
     }
 }

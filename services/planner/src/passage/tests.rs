@@ -95,46 +95,28 @@ fn a_door_leading_away_from_the_goal_or_dearer_than_the_bug_is_not_taken() {
     let points = wall_with_door(5.0, 0.0, 1.4);
     assert_eq!(find_from([0.0, 0.0], [-5.0, 0.0], &points), None);
     let (wide, narrow) = seen_from([0.0, 0.0], &points);
-    // Entry 3 m, through 4 m, on to the goal 3 m: no shorter than 10 m.
-    let cost = 10.0;
-    assert_eq!(
+    let found = |bug_cost: f64, skip: &dyn Fn(&Gap) -> bool| {
+        let cfg = config();
         find(
             [0.0, 0.0],
             [10.0, 0.0],
-            cost,
+            bug_cost,
             &wide,
             &narrow,
             &points,
-            &config(),
-            |_| false
-        ),
+            &cfg,
+            skip,
+        )
+    };
+    // Entry 3 m, through 4 m, on to the goal 3 m: no shorter than 10 m.
+    assert_eq!(
+        found(10.0, &|_| false),
         None,
         "tangent bug knows a way as short"
     );
-    let given_up = find(
-        [0.0, 0.0],
-        [10.0, 0.0],
-        12.0,
-        &wide,
-        &narrow,
-        &points,
-        &config(),
-        |gap| dist(gap.centre, [5.0, 0.0]) < 1.0,
-    );
-    assert_eq!(given_up, None, "the only gap was given up on");
-    assert!(
-        find(
-            [0.0, 0.0],
-            [10.0, 0.0],
-            12.0,
-            &wide,
-            &narrow,
-            &points,
-            &config(),
-            |_| false
-        )
-        .is_some()
-    );
+    assert!(found(12.0, &|_| false).is_some());
+    let only_gap = |gap: &Gap| dist(gap.centre, [5.0, 0.0]) < 1.0;
+    assert_eq!(found(12.0, &only_gap), None, "the only gap was given up on");
 }
 
 #[test]

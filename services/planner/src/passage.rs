@@ -9,7 +9,7 @@
 //! Pure: the scan's static points, the two free spaces and the pose in; the
 //! gap, and the heading along it, out.
 use crate::free_space::FreeSpace;
-use agv_shared::geometry::{dist, wrap_angle as wrap};
+use agv_shared::geometry::{Frame, dist, wrap_angle as wrap};
 
 /// How gaps are found and driven through.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,17 +97,12 @@ impl Gap {
     /// `p` in the gap's frame: along the axis from the centre, and to the
     /// left of it, m.
     pub fn frame(&self, p: [f64; 2]) -> (f64, f64) {
-        self.framer()(p)
+        self.framer().local(p)
     }
 
-    /// `frame`, with the axis' sine and cosine taken once.
-    fn framer(&self) -> impl Fn([f64; 2]) -> (f64, f64) + use<> {
-        let (s, c) = self.axis.sin_cos();
-        let centre = self.centre;
-        move |p| {
-            let d = [p[0] - centre[0], p[1] - centre[1]];
-            (d[0] * c + d[1] * s, -d[0] * s + d[1] * c)
-        }
+    /// The gap's frame, for many points.
+    fn framer(&self) -> Frame {
+        Frame::new(self.centre, self.axis)
     }
 
     /// Whether `p` (in the gap's frame) lies on a jamb's face.
@@ -121,9 +116,9 @@ impl Gap {
     /// them behind the vehicle: what it saw of them is kept.
     pub fn remember_jambs(&mut self, pos: [f64; 2], points: &[[f64; 2]], cfg: &PassageConfig) {
         let frame = self.framer();
-        let reach = frame(pos).0 + cfg.half_length + JAMB_FACE_M;
+        let reach = frame.local(pos).0 + cfg.half_length + JAMB_FACE_M;
         for p in points {
-            let (along, across) = frame(*p);
+            let (along, across) = frame.local(*p);
             if along > self.far && along <= reach && self.on_a_jamb(across) {
                 self.far = along;
             }
@@ -145,7 +140,7 @@ impl Gap {
         let to = cfg.exit_m + cfg.half_length;
         let frame = self.framer();
         !points.iter().any(|p| {
-            let (s, e) = frame(*p);
+            let (s, e) = frame.local(*p);
             (from..=to).contains(&s) && e.abs() < half
         })
     }
@@ -299,11 +294,8 @@ pub fn measure(
     cfg: &PassageConfig,
 ) -> Option<Gap> {
     let stop = wide.free(through) + cfg.inflation;
-    let (s, c) = through.sin_cos();
-    let local = |p: &[f64; 2]| {
-        let d = [p[0] - pos[0], p[1] - pos[1]];
-        (d[0] * c + d[1] * s, -d[0] * s + d[1] * c)
-    };
+    let view = Frame::new(pos, through);
+    let local = |p: &[f64; 2]| view.local(*p);
     let near = |p: &&[f64; 2]| {
         let (a, e) = local(p);
         (a - stop).abs() <= JAMB_WINDOW_M && e.abs() <= JAMB_SIDE_M

@@ -360,11 +360,6 @@ impl Planner {
         )
     }
 
-    /// The gap being driven through, and how far through.
-    pub fn passage(&self) -> Option<(Gap, Phase)> {
-        self.passage.map(|p| (p.gap, p.phase))
-    }
-
     /// The heading through a narrow gap, when one is being driven through
     /// or is a better way than tangent bug's (`self.free` and
     /// `self.points` are this cycle's; `self.narrow` is the footprint's

@@ -19,7 +19,7 @@ use crate::collision::Footprint;
 use crate::following::width_across;
 use crate::free_space::FreeSpace;
 use crate::perception::MovingObstacle;
-use agv_shared::geometry::{Pose, wrap_angle as wrap};
+use agv_shared::geometry::{Frame, Pose, wrap_angle as wrap};
 use core::f64::consts::FRAC_PI_2;
 
 /// An obstacle whose velocity is within this angle's cosine of the
@@ -115,9 +115,7 @@ pub enum Where {
 
 /// The frame along the axis through `origin`: (along, across).
 fn frame(origin: [f64; 2], axis: f64, p: [f64; 2]) -> (f64, f64) {
-    let (s, c) = axis.sin_cos();
-    let d = [p[0] - origin[0], p[1] - origin[1]];
-    (d[0] * c + d[1] * s, d[1] * c - d[0] * s)
+    Frame::new(origin, axis).local(p)
 }
 
 impl Yielding {

@@ -3,6 +3,9 @@
 //! on it at its rate with valid schemas, and `agv replay` reproduces every
 //! recorded track list and drive command exactly, and reports differences
 //! when the planner is configured otherwise.
+/// The JSON channels against Foxglove's official schemas.
+pub mod foxglove;
+
 use crate::util::harness::TestDomain;
 use agv::record::file::{RECORDER_METADATA, Recording};
 use agv_shared::msg::{DriveCommand, FusedPose, ScanFrame, TrackList, WheelState};
@@ -32,6 +35,39 @@ fn rate(recording: &Recording, topic: &str) -> (f64, usize) {
         n,
     )
 }
+
+/// The file's chunks are zstd-compressed, and the run takes at most
+/// `MAX_BYTES_PER_SIM_S`.
+fn assert_compressed(file: &Path, report: &Report) {
+    let bytes = std::fs::read(file).unwrap();
+    let summary = mcap::read::Summary::read(&bytes).unwrap().unwrap();
+    assert!(
+        summary.chunk_indexes.len() > 10,
+        "{} chunks",
+        summary.chunk_indexes.len()
+    );
+    let (mut compressed, mut uncompressed) = (0u64, 0u64);
+    for chunk in &summary.chunk_indexes {
+        assert_eq!(chunk.compression, "zstd");
+        compressed += chunk.compressed_size;
+        uncompressed += chunk.uncompressed_size;
+    }
+    let per_s = bytes.len() as f64 / report.sim_time_s;
+    eprintln!(
+        "recording: {} bytes, {:.1} kB per simulated second; chunks {:.1}x compressed",
+        bytes.len(),
+        per_s / 1e3,
+        uncompressed as f64 / compressed as f64
+    );
+    assert!(
+        per_s < MAX_BYTES_PER_SIM_S,
+        "{per_s:.0} bytes per simulated second"
+    );
+}
+
+/// What a recording of a thesis mission may take (issue #18: about 100 kB
+/// per simulated second; measured 2026-12-18: see BENCHMARKS.md).
+const MAX_BYTES_PER_SIM_S: f64 = 100e3;
 
 /// Checks the recording `file` of the run `report` (in `d`'s domain).
 pub fn check(d: &TestDomain, file: &Path, report: &Report) {
@@ -71,17 +107,15 @@ pub fn check(d: &TestDomain, file: &Path, report: &Report) {
     );
 
     // Exact channels decode as the samples they name; views carry the
-    // schemas Foxglove knows.
+    // schemas Foxglove knows, and satisfy them.
     let channels = recording.channels().unwrap();
     for c in &channels {
-        if c.topic.starts_with('/') {
-            assert_eq!(c.encoding, "json", "{}", c.topic);
-            let schema: serde_json::Value = serde_json::from_slice(&c.schema_text).unwrap();
-            assert_eq!(schema["type"], "object", "{}", c.topic);
-            assert_eq!(schema["title"], c.schema.as_str(), "{}", c.topic);
+        let expected = if c.topic.starts_with('/') {
+            "json"
         } else {
-            assert_eq!(c.encoding, "postcard", "{}", c.topic);
-        }
+            "postcard"
+        };
+        assert_eq!(c.encoding, expected, "{}", c.topic);
     }
     let schema_of = |topic: &str| {
         channels
@@ -89,24 +123,50 @@ pub fn check(d: &TestDomain, file: &Path, report: &Report) {
             .find(|c| c.topic == topic)
             .map(|c| c.schema.clone())
     };
-    assert_eq!(schema_of("/scan").as_deref(), Some("foxglove.LaserScan"));
-    assert_eq!(schema_of("/tf").as_deref(), Some("foxglove.FrameTransform"));
-    assert_eq!(
-        schema_of("/pose/fused").as_deref(),
-        Some("foxglove.PoseInFrame")
-    );
-    assert_eq!(
-        schema_of("/tracks").as_deref(),
-        Some("foxglove.SceneUpdate")
-    );
-    assert_eq!(
-        schema_of("/drive/command").as_deref(),
-        Some("agv::DriveCommand.v2")
-    );
-    assert_eq!(
-        schema_of("/wheels/state").as_deref(),
-        Some("agv::WheelState.v1")
-    );
+    for (topic, schema) in [
+        ("/scan", "foxglove.LaserScan"),
+        ("/tf", "foxglove.FrameTransform"),
+        ("/pose/fused", "foxglove.PoseInFrame"),
+        ("/pose/true", "foxglove.PoseInFrame"),
+        ("/pose/nav", "foxglove.PoseInFrame"),
+        ("/tracks", "foxglove.SceneUpdate"),
+        ("/agv/scan/front", "agv::ScanFrame.v1"),
+        ("/agv/tracks", "agv::TrackList.v2"),
+        ("/agv/pose/fused", "agv::FusedPose.v1"),
+        ("/agv/drive/command", "agv::DriveCommand.v2"),
+        ("/agv/wheels/state", "agv::WheelState.v1"),
+    ] {
+        assert_eq!(schema_of(topic).as_deref(), Some(schema), "{topic}");
+    }
+    let checked = foxglove::check(&recording, 50);
+    eprintln!("schema-checked messages per channel: {checked:?}");
+    for c in channels.iter().filter(|c| c.encoding == "json") {
+        assert!(
+            checked.get(&c.topic).copied().unwrap_or(0) >= 2,
+            "{}: {checked:?}",
+            c.topic
+        );
+    }
+    assert_compressed(file, report);
+    // The check fails on what the recorder wrote before issue #18: scene
+    // entities without the primitive lists Foxglove requires.
+    let mut tracks_view = None;
+    recording
+        .for_each(|m| {
+            if m.topic == "/tracks" && tracks_view.is_none() {
+                tracks_view = Some(serde_json::from_slice::<serde_json::Value>(m.data).unwrap());
+            }
+        })
+        .unwrap();
+    let mut old = tracks_view.unwrap();
+    let official = foxglove::official("foxglove.SceneUpdate").unwrap();
+    assert!(foxglove::errors(&official, &old).is_empty());
+    for entity in old["entities"].as_array_mut().unwrap() {
+        for list in ["cubes", "spheres", "lines", "triangles", "models"] {
+            entity.as_object_mut().unwrap().remove(list);
+        }
+    }
+    assert!(!foxglove::errors(&official, &old).is_empty());
     assert_eq!(
         recording.samples::<ScanFrame>("scan/front").unwrap()[0]
             .1
@@ -143,6 +203,8 @@ pub fn check(d: &TestDomain, file: &Path, report: &Report) {
     let scan_view = scan_view.unwrap();
     assert_eq!(scan_view["ranges"].as_array().unwrap().len(), 1081);
     assert_eq!(scan_view["frame_id"], "laser");
+    // The emulated scanner sends no remission: no 1 081 zeros per scan.
+    assert_eq!(scan_view["intensities"], serde_json::json!([]));
 
     // Nothing the replay needs went missing.
     let counts = recording.metadata(RECORDER_METADATA).unwrap();

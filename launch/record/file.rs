@@ -6,7 +6,7 @@
 //! (domain, clock, scenario) and one `agv.recorder` with what was recorded,
 //! lost and dropped per topic.
 use super::foxglove;
-use super::sample::{Taken, TopicCounts};
+use super::sample::{Recordable, Taken, TopicCounts};
 use agv_shared::msg::Sample;
 use anyhow::{Context as _, anyhow};
 use crossbeam_channel::Receiver;
@@ -40,7 +40,11 @@ impl Channels {
         if let Some(id) = self.ids.get(topic) {
             return Ok(*id);
         }
-        let meta = BTreeMap::from([("type_name".to_owned(), type_name.to_owned())]);
+        let meta = BTreeMap::from([
+            ("type_name".to_owned(), type_name.to_owned()),
+            // See `decode`.
+            ("trailing_zeros".to_owned(), "trimmed".to_owned()),
+        ]);
         let id = w.add_channel(0, topic, RAW_ENCODING, &meta)?;
         self.ids.insert(topic.to_owned(), id);
         Ok(id)
@@ -50,6 +54,7 @@ impl Channels {
         &mut self,
         w: &mut mcap::Writer<BufWriter<File>>,
         view: &foxglove::View,
+        sample: &dyn Recordable,
     ) -> mcap::McapResult<u16> {
         if let Some(id) = self.ids.get(&view.channel) {
             return Ok(*id);
@@ -57,7 +62,7 @@ impl Channels {
         let schema = match self.schemas.get(view.schema) {
             Some(id) => *id,
             None => {
-                let text = serde_json::to_vec(&foxglove::schema(view.schema)).unwrap_or_default();
+                let text = sample.schema_text(view.schema);
                 let id = w.add_schema(view.schema, "jsonschema", &text)?;
                 self.schemas.insert(view.schema, id);
                 id
@@ -75,19 +80,50 @@ impl Channels {
     }
 }
 
+/// How chunks are compressed (`agv record --compression`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Compression {
+    /// zstd: the smallest files (about 8x on a mission), the default.
+    #[default]
+    Zstd,
+    /// lz4: faster, larger.
+    Lz4,
+    /// Uncompressed chunks.
+    None,
+}
+
+/// Uncompressed bytes per chunk. A chunk is what a reader decompresses to
+/// seek, and what a recorder killed mid-run loses at most: about a second
+/// of a mission.
+pub const CHUNK_BYTES: u64 = 1 << 20;
+
+fn writer(out: File, compression: Compression) -> mcap::McapResult<mcap::Writer<BufWriter<File>>> {
+    let compression = match compression {
+        Compression::Zstd => Some(mcap::Compression::Zstd),
+        Compression::Lz4 => Some(mcap::Compression::Lz4),
+        Compression::None => None,
+    };
+    mcap::WriteOptions::new()
+        .compression(compression)
+        .chunk_size(Some(CHUNK_BYTES))
+        // One thread: the recorder shares the vehicle's cores with the
+        // wheel loop, and zstd keeps up with a mission on one.
+        .compression_threads(0)
+        .profile("")
+        .library(concat!("agv ", env!("CARGO_PKG_VERSION")))
+        .create(BufWriter::new(out))
+}
+
 /// Writes everything `samples` brings until it closes, then the metadata;
 /// returns the number of messages written.
 pub fn write(
     out: File,
+    compression: Compression,
     samples: &Receiver<Taken>,
     notes: Vec<(String, String)>,
     counts: &Receiver<Vec<(&'static str, TopicCounts)>>,
 ) -> anyhow::Result<u64> {
-    let mut w = mcap::WriteOptions::new()
-        .compression(None)
-        .profile("")
-        .library(concat!("agv ", env!("CARGO_PKG_VERSION")))
-        .create(BufWriter::new(out))?;
+    let mut w = writer(out, compression)?;
     let mut channels = Channels {
         ids: HashMap::new(),
         schemas: HashMap::new(),
@@ -112,7 +148,7 @@ pub fn write(
             Err(_) => failures += 1,
         }
         for view in taken.sample.views(taken.topic) {
-            let channel_id = channels.view(&mut w, &view)?;
+            let channel_id = channels.view(&mut w, &view, &*taken.sample)?;
             let header = MessageHeader {
                 channel_id,
                 sequence: channels.next_sequence(channel_id),
@@ -139,6 +175,24 @@ pub fn write(
     })?;
     w.finish()?;
     Ok(written)
+}
+
+/// A sample from its recorded bytes: postcard with the trailing zero bytes
+/// left out (`Recordable::raw`). Zeros decode as zeros in postcard (a zero
+/// varint is one 0 byte, a zero float four), so a sample's zero tail is at
+/// most its size in memory: padded with that many zeros, the sample decodes
+/// whole; the padding must be all that is left. Files written before the
+/// trimming decode the same way.
+pub fn decode<T: Sample + DeserializeOwned>(data: &[u8]) -> Result<T, postcard::Error> {
+    let mut padded = Vec::with_capacity(data.len() + size_of::<T>());
+    padded.extend_from_slice(data);
+    padded.resize(data.len() + size_of::<T>(), 0);
+    let (sample, rest) = postcard::take_from_bytes::<T>(&padded)?;
+    if padded.len() - rest.len() < data.len() {
+        // The sample ended before the recorded bytes did.
+        return Err(postcard::Error::DeserializeBadEncoding);
+    }
+    Ok(sample)
 }
 
 /// A recording read into memory.
@@ -207,7 +261,7 @@ impl Recording {
         let mut failure = None;
         self.for_each(|m| {
             if m.topic == topic && failure.is_none() {
-                match postcard::from_bytes::<T>(m.data) {
+                match decode::<T>(m.data) {
                     Ok(sample) => out.push((m.log_ns, sample)),
                     Err(e) => failure = Some(anyhow!("{topic}: undecodable sample: {e}")),
                 }
@@ -249,5 +303,59 @@ impl Recording {
             .collect();
         out.sort_by(|a, b| a.topic.cmp(&b.topic));
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use agv_shared::msg::{ScanFrame, Track, TrackList};
+
+    fn round_trip<T: Sample + serde::Serialize + DeserializeOwned + PartialEq>(sample: T) {
+        let raw = Recordable::raw(&sample).unwrap();
+        assert!(raw.last() != Some(&0), "the zero tail is trimmed");
+        assert_eq!(decode::<T>(&raw).unwrap(), sample);
+        // ... and untrimmed bytes (older files) decode the same.
+        assert_eq!(
+            decode::<T>(&postcard::to_allocvec(&sample).unwrap()).unwrap(),
+            sample
+        );
+    }
+
+    #[test]
+    fn trimmed_samples_decode_exactly() {
+        let mut list = TrackList {
+            count: 2,
+            ..TrackList::default()
+        };
+        list.tracks[0] = Track {
+            id: 7,
+            position_m: [1.0, -2.0],
+            ..Track::default()
+        };
+        list.tracks[1] = Track {
+            id: 9,
+            age_s: 0.5,
+            ..Track::default()
+        };
+        list.header.stamp_ns = 123;
+        let raw = Recordable::raw(&list).unwrap();
+        // About 120 bytes a track, instead of 8 kB for any list.
+        assert!(raw.len() < 300, "{} bytes for two tracks", raw.len());
+        round_trip(list);
+        round_trip(TrackList::default());
+        let mut scan = ScanFrame {
+            count: 3,
+            ..ScanFrame::default()
+        };
+        scan.ranges_m[..3].copy_from_slice(&[1.0, 0.0, 2.5]);
+        round_trip(scan);
+    }
+
+    #[test]
+    fn bytes_beyond_a_sample_are_refused() {
+        let mut raw = Recordable::raw(&TrackList::default()).unwrap();
+        raw.resize(size_of::<TrackList>() * 3, 1);
+        assert!(decode::<TrackList>(&raw).is_err());
     }
 }

@@ -6,7 +6,7 @@
 //! clients: it advertises each view channel as its first message appears,
 //! and sends a client only what it subscribed to. A client too slow to take
 //! its messages is dropped, never waited for.
-use super::{Taken, foxglove, open_taps, pump};
+use super::{Taken, open_taps, pump};
 use crate::args::Common;
 use crate::context::Context;
 use crate::exit::{self, Outcome};
@@ -158,7 +158,7 @@ fn serve(listener: TcpListener, samples: Receiver<Taken>) {
                 let advert = json!({
                     "id": id, "topic": view.channel, "encoding": "json",
                     "schemaName": view.schema, "schemaEncoding": "jsonschema",
-                    "schema": foxglove::schema(view.schema).to_string(),
+                    "schema": String::from_utf8_lossy(&taken.sample.schema_text(view.schema)),
                 });
                 let message = json!({"op": "advertise", "channels": [advert]});
                 clients.retain_mut(|c| text(&mut c.socket, &message).is_ok());

@@ -54,6 +54,9 @@ pub struct RecordArgs {
     /// SIGTERM.
     #[arg(long, value_parser = parse_duration)]
     pub duration: Option<Duration>,
+    /// How chunks are compressed.
+    #[arg(long, value_enum, default_value_t = file::Compression::Zstd)]
+    pub compression: file::Compression,
     /// The scenario being run, noted in the file for `agv replay`.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
@@ -250,10 +253,11 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
         notes.push(("scenario".to_owned(), s.display().to_string()));
     }
     let (tx, rx) = crossbeam_channel::bounded::<Taken>(8192);
+    let compression = args.compression;
     let (counts_tx, counts_rx) = crossbeam_channel::bounded(1);
     let writer = std::thread::Builder::new()
         .name("mcap-writer".into())
-        .spawn(move || file::write(out, &rx, notes, &counts_rx))
+        .spawn(move || file::write(out, compression, &rx, notes, &counts_rx))
         .context("starting the writer thread")
         .map_err(exit::runtime)?;
     tracing::info!(file = %args.output.display(), topics = ?names, "recording");

@@ -16,7 +16,12 @@ pub(super) trait Recordable: Send {
     fn type_name(&self) -> &'static str;
     fn stamp_ns(&self) -> u64;
     fn raw(&self) -> Result<Vec<u8>, postcard::Error>;
+    /// The whole sample as JSON (the plain view before trimming, and what
+    /// its schema is inferred from).
+    fn json(&self) -> serde_json::Value;
     fn views(&self, topic: &str) -> Vec<foxglove::View>;
+    /// The schema text for a view of this sample with schema `name`.
+    fn schema_text(&self, name: &str) -> Vec<u8>;
 }
 
 impl<T: Sample + Serialize> Recordable for T {
@@ -27,12 +32,22 @@ impl<T: Sample + Serialize> Recordable for T {
         self.header().stamp_ns
     }
     fn raw(&self) -> Result<Vec<u8>, postcard::Error> {
-        postcard::to_allocvec(self)
+        let mut bytes = postcard::to_allocvec(self)?;
+        // A fixed-capacity sample ends in unused, zeroed entries (a track
+        // list of 2 tracks is 8 kB, 7.7 of them zeros): they are left out,
+        // and `file::decode` puts them back.
+        let used = bytes.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+        bytes.truncate(used);
+        Ok(bytes)
+    }
+    fn json(&self) -> serde_json::Value {
+        serde_json::to_value(self).unwrap_or_default()
     }
     fn views(&self, topic: &str) -> Vec<foxglove::View> {
-        foxglove::views(topic, self, T::TYPE_NAME, || {
-            serde_json::to_value(self).unwrap_or_default()
-        })
+        foxglove::views(topic, self, T::TYPE_NAME, self.json())
+    }
+    fn schema_text(&self, name: &str) -> Vec<u8> {
+        foxglove::schema_text(name, self, || self.json())
     }
 }
 

@@ -11,7 +11,9 @@ pub use commands::{
     CleanArgs, DriveArgs, DriveModeArg, EchoArgs, GoalArgs, HzArgs, LaunchArgs, ProfileArgs,
     SimArgs, StatusArgs, StopArgs, TOPICS_HELP, TopicsArgs,
 };
-pub use parse::{MAX_DURATION_S, bounded_duration, duration_in, number_in, parse_duration};
+pub use parse::{
+    MAX_DURATION_S, bounded_duration, duration_in, number_in, parse_duration, size_at_least,
+};
 pub use run::{
     FleetArgs, Lms151Args, Lms151EmulatorArgs, Nav200Args, Nav200EmulatorArgs, PlannerArgs,
     PlantArgs, ScanPatternArgs, SimClockArgs, TrackerArgs, WheelsArgs, WorldArgs,

@@ -141,6 +141,10 @@ pub fn parse_duration(text: &str) -> Result<Duration, String> {
         (n, 1.0)
     } else if let Some(n) = text.strip_suffix('m') {
         (n, 60.0)
+    } else if let Some(n) = text.strip_suffix('h') {
+        (n, 3600.0)
+    } else if let Some(n) = text.strip_suffix('d') {
+        (n, 86400.0)
     } else {
         (text, 1.0)
     };
@@ -149,14 +153,71 @@ pub fn parse_duration(text: &str) -> Result<Duration, String> {
             Ok(Duration::from_secs_f64(v * scale))
         }
         _ => Err(format!(
-            "{text:?} is not a duration from 0 to {MAX_DURATION_S} s (e.g. 250ms, 5s, 2m)"
+            "{text:?} is not a duration from 0 to {MAX_DURATION_S} s (e.g. 250ms, 5s, 2m, 1h, 7d)"
         )),
+    }
+}
+
+/// Largest size on the command line, bytes (a petabyte): larger ones are
+/// typos.
+pub const MAX_SIZE_BYTES: f64 = 1e15;
+
+/// Parses a size in bytes: `4096`, `500kB`, `100MB`, `2GB`, `1TB` (powers
+/// of 1000) or `64KiB`, `512MiB`, `1GiB` (powers of 1024), at least
+/// `min` bytes.
+pub fn size_at_least(min: u64) -> impl Fn(&str) -> Result<u64, String> + Clone {
+    move |text: &str| {
+        let units: [(&str, f64); 8] = [
+            ("KiB", 1024.0),
+            ("MiB", 1024.0 * 1024.0),
+            ("GiB", 1024.0 * 1024.0 * 1024.0),
+            ("kB", 1e3),
+            ("MB", 1e6),
+            ("GB", 1e9),
+            ("TB", 1e12),
+            ("B", 1.0),
+        ];
+        let (number, scale) = units
+            .iter()
+            .find_map(|(unit, scale)| text.strip_suffix(unit).map(|n| (n, *scale)))
+            .unwrap_or((text, 1.0));
+        match number.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v * scale >= min as f64 && v * scale <= MAX_SIZE_BYTES => {
+                Ok((v * scale) as u64)
+            }
+            _ => Err(format!(
+                "{text:?} is not a size from {min} bytes to 1 PB (e.g. 100MB, 2GB, 512MiB)"
+            )),
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sizes_parse_with_units_and_bounds() {
+        let parse = size_at_least(1000);
+        assert_eq!(parse("4096"), Ok(4096));
+        assert_eq!(parse("100MB"), Ok(100_000_000));
+        assert_eq!(parse("1.5GB"), Ok(1_500_000_000));
+        assert_eq!(parse("64KiB"), Ok(65536));
+        for bad in [
+            "",
+            "MB",
+            "-5MB",
+            "NaN",
+            "inf",
+            "1e300",
+            "999",
+            "12 parsecs",
+            "0x10",
+        ] {
+            let e = parse(bad).unwrap_err();
+            assert!(e.contains(&format!("{bad:?}")), "{e}");
+        }
+    }
 
     #[test]
     fn durations_parse_with_units() {

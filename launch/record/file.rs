@@ -1,21 +1,25 @@
-//! The MCAP side: writing what the recorder took, reading a recording back.
+//! The MCAP side: writing what the recorder took into one file, or a
+//! series of complete files ([`rotate`](super::rotate)).
 //!
 //! Layout: a channel per topic (`scan/front`, encoding `postcard`, no schema,
 //! metadata `type_name`), the Foxglove views on `/`-channels (encoding
 //! `json`, schema encoding `jsonschema`), a metadata record `agv.recording`
-//! (domain, clock, scenario) and one `agv.recorder` with what was recorded,
-//! lost and dropped per topic.
+//! (domain, clock, scenario) first, so a file cut short still names its run,
+//! and one `agv.recorder` at the end with what was recorded, lost and
+//! dropped per topic.
 use super::foxglove;
+use super::rotate::{Limits, Series};
 use super::sample::{Recordable, Taken, TopicCounts};
-use agv_shared::msg::Sample;
-use anyhow::{Context as _, anyhow};
 use crossbeam_channel::Receiver;
 use mcap::records::{MessageHeader, Metadata};
-use serde::de::DeserializeOwned;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant, SystemTime};
+
+pub use super::recording::{ChannelInfo, Extent, Recorded, Recording, decode};
 
 /// The metadata record naming the run.
 pub const RECORDING_METADATA: &str = "agv.recording";
@@ -24,6 +28,9 @@ pub const RECORDER_METADATA: &str = "agv.recorder";
 /// Message encoding of the exact channels.
 pub const RAW_ENCODING: &str = "postcard";
 
+type McapWriter = mcap::Writer<BufWriter<File>>;
+
+#[derive(Default)]
 struct Channels {
     ids: HashMap<String, u16>,
     schemas: HashMap<&'static str, u16>,
@@ -31,12 +38,7 @@ struct Channels {
 }
 
 impl Channels {
-    fn raw(
-        &mut self,
-        w: &mut mcap::Writer<BufWriter<File>>,
-        topic: &str,
-        type_name: &str,
-    ) -> mcap::McapResult<u16> {
+    fn raw(&mut self, w: &mut McapWriter, topic: &str, type_name: &str) -> mcap::McapResult<u16> {
         if let Some(id) = self.ids.get(topic) {
             return Ok(*id);
         }
@@ -52,7 +54,7 @@ impl Channels {
 
     fn view(
         &mut self,
-        w: &mut mcap::Writer<BufWriter<File>>,
+        w: &mut McapWriter,
         view: &foxglove::View,
         sample: &dyn Recordable,
     ) -> mcap::McapResult<u16> {
@@ -97,7 +99,11 @@ pub enum Compression {
 /// of a mission.
 pub const CHUNK_BYTES: u64 = 1 << 20;
 
-fn writer(out: File, compression: Compression) -> mcap::McapResult<mcap::Writer<BufWriter<File>>> {
+/// A chunk open this long (of wall time) is closed and the file synced,
+/// so a quiet recording loses at most this much at a power cut.
+const SYNC_EVERY: Duration = Duration::from_secs(5);
+
+fn writer(out: File, compression: Compression) -> mcap::McapResult<McapWriter> {
     let compression = match compression {
         Compression::Zstd => Some(mcap::Compression::Zstd),
         Compression::Lz4 => Some(mcap::Compression::Lz4),
@@ -114,202 +120,266 @@ fn writer(out: File, compression: Compression) -> mcap::McapResult<mcap::Writer<
         .create(BufWriter::new(out))
 }
 
-/// Writes everything `samples` brings until it closes, then the metadata;
-/// returns the number of messages written.
-pub fn write(
-    out: File,
-    compression: Compression,
-    samples: &Receiver<Taken>,
-    notes: Vec<(String, String)>,
-    counts: &Receiver<Vec<(&'static str, TopicCounts)>>,
-) -> anyhow::Result<u64> {
-    let mut w = writer(out, compression)?;
-    let mut channels = Channels {
-        ids: HashMap::new(),
-        schemas: HashMap::new(),
-        sequence: HashMap::new(),
-    };
-    let mut written = 0u64;
-    let mut failures = 0u64;
-    for taken in samples {
+/// Where and how to write.
+#[derive(Debug, Clone)]
+pub struct Output {
+    /// The file, or the name of the series (`run.mcap`: `run-0000.mcap`, ...).
+    pub path: PathBuf,
+    /// Chunk compression.
+    pub compression: Compression,
+    /// When to split, what to keep.
+    pub limits: Limits,
+    /// Notes on the run, written first into every file.
+    pub notes: Vec<(String, String)>,
+}
+
+/// What the writer thread shares with the recorder's heartbeat.
+#[derive(Debug, Default)]
+pub struct WriterStatus {
+    failed: AtomicBool,
+}
+
+impl WriterStatus {
+    /// Whether writing failed (the disk full, the file gone): nothing is
+    /// recorded any more.
+    pub fn failed(&self) -> bool {
+        self.failed.load(Ordering::Relaxed)
+    }
+}
+
+/// What the writer did.
+#[derive(Debug, Default)]
+pub struct Written {
+    /// Messages written.
+    pub messages: u64,
+    /// The files, in order.
+    pub files: Vec<PathBuf>,
+    /// Why writing stopped early, if it did.
+    pub failure: Option<String>,
+    /// Samples taken after writing failed, not written.
+    pub not_written: u64,
+}
+
+/// One open file of the recording.
+struct Segment {
+    w: McapWriter,
+    /// The same file, for its size and for syncing.
+    file: File,
+    path: PathBuf,
+    channels: Channels,
+    first_log_ns: Option<u64>,
+    synced: Instant,
+    failures: u64,
+}
+
+impl Segment {
+    fn create(path: &Path, output: &Output, index: Option<u64>) -> anyhow::Result<Self> {
+        use anyhow::Context as _;
+        use std::os::unix::fs::OpenOptionsExt as _;
+        // Not through a link: a recorder running as a service must not be
+        // made to overwrite what a link points at.
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .custom_flags(libc::O_NOFOLLOW)
+            .open(path)
+            .with_context(|| format!("creating {}", path.display()))?;
+        let handle = file.try_clone()?;
+        let mut w = writer(file, output.compression)?;
+        let mut notes: BTreeMap<String, String> = output.notes.iter().cloned().collect();
+        if let Some(i) = index {
+            notes.insert("segment".to_owned(), i.to_string());
+        }
+        w.write_metadata(&Metadata {
+            name: RECORDING_METADATA.to_owned(),
+            metadata: notes,
+        })?;
+        Ok(Self {
+            w,
+            file: handle,
+            path: path.to_path_buf(),
+            channels: Channels::default(),
+            first_log_ns: None,
+            synced: Instant::now(),
+            failures: 0,
+        })
+    }
+
+    fn write(&mut self, taken: &Taken) -> mcap::McapResult<u64> {
+        self.first_log_ns.get_or_insert(taken.log_ns);
         let publish_time = taken.sample.stamp_ns();
+        let mut written = 0;
         match taken.sample.raw() {
             Ok(bytes) => {
-                let channel_id = channels.raw(&mut w, taken.topic, taken.sample.type_name())?;
+                let channel_id =
+                    self.channels
+                        .raw(&mut self.w, taken.topic, taken.sample.type_name())?;
                 let header = MessageHeader {
                     channel_id,
-                    sequence: channels.next_sequence(channel_id),
+                    sequence: self.channels.next_sequence(channel_id),
                     log_time: taken.log_ns,
                     publish_time,
                 };
-                w.write_to_known_channel(&header, &bytes)?;
+                self.w.write_to_known_channel(&header, &bytes)?;
                 written += 1;
             }
-            Err(_) => failures += 1,
+            Err(_) => self.failures += 1,
         }
         for view in taken.sample.views(taken.topic) {
-            let channel_id = channels.view(&mut w, &view, &*taken.sample)?;
+            let channel_id = self.channels.view(&mut self.w, &view, &*taken.sample)?;
             let header = MessageHeader {
                 channel_id,
-                sequence: channels.next_sequence(channel_id),
+                sequence: self.channels.next_sequence(channel_id),
                 log_time: taken.log_ns,
                 publish_time,
             };
-            w.write_to_known_channel(&header, &view.data)?;
+            self.w.write_to_known_channel(&header, &view.data)?;
             written += 1;
         }
-    }
-    w.write_metadata(&Metadata {
-        name: RECORDING_METADATA.to_owned(),
-        metadata: notes.into_iter().collect(),
-    })?;
-    let mut recorder = BTreeMap::from([("encode_failures".to_owned(), failures.to_string())]);
-    for (topic, c) in counts.try_recv().unwrap_or_default() {
-        recorder.insert(format!("{topic}.recorded"), c.recorded.to_string());
-        recorder.insert(format!("{topic}.lost"), c.lost.to_string());
-        recorder.insert(format!("{topic}.dropped"), c.dropped.to_string());
-    }
-    w.write_metadata(&Metadata {
-        name: RECORDER_METADATA.to_owned(),
-        metadata: recorder,
-    })?;
-    w.finish()?;
-    Ok(written)
-}
-
-/// A sample from its recorded bytes: postcard with the trailing zero bytes
-/// left out (`Recordable::raw`). Zeros decode as zeros in postcard (a zero
-/// varint is one 0 byte, a zero float four), so a sample's zero tail is at
-/// most its size in memory: padded with that many zeros, the sample decodes
-/// whole; the padding must be all that is left. Files written before the
-/// trimming decode the same way.
-pub fn decode<T: Sample + DeserializeOwned>(data: &[u8]) -> Result<T, postcard::Error> {
-    let mut padded = Vec::with_capacity(data.len() + size_of::<T>());
-    padded.extend_from_slice(data);
-    padded.resize(data.len() + size_of::<T>(), 0);
-    let (sample, rest) = postcard::take_from_bytes::<T>(&padded)?;
-    if padded.len() - rest.len() < data.len() {
-        // The sample ended before the recorded bytes did.
-        return Err(postcard::Error::DeserializeBadEncoding);
-    }
-    Ok(sample)
-}
-
-/// A recording read into memory.
-pub struct Recording {
-    bytes: Vec<u8>,
-}
-
-/// A channel of a recording.
-#[derive(Debug, Clone)]
-pub struct ChannelInfo {
-    /// Topic.
-    pub topic: String,
-    /// Message encoding (`postcard` or `json`).
-    pub encoding: String,
-    /// Schema name (empty without one).
-    pub schema: String,
-    /// Schema text.
-    pub schema_text: Vec<u8>,
-}
-
-/// One recorded message.
-pub struct Recorded<'a> {
-    /// Its channel's topic.
-    pub topic: &'a str,
-    /// Schema name, if any.
-    pub schema: Option<&'a str>,
-    /// When the recorder took it (the run's clock), ns.
-    pub log_ns: u64,
-    /// The sample's own stamp, ns.
-    pub publish_ns: u64,
-    /// The bytes.
-    pub data: &'a [u8],
-}
-
-impl Recording {
-    /// Reads `path`.
-    pub fn open(path: &Path) -> anyhow::Result<Self> {
-        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        mcap::read::footer(&bytes)
-            .with_context(|| format!("{} is no MCAP file", path.display()))?;
-        Ok(Self { bytes })
+        if self.synced.elapsed() >= SYNC_EVERY {
+            self.w.flush()?;
+            self.file.sync_data()?;
+            self.synced = Instant::now();
+        }
+        Ok(written)
     }
 
-    /// Every message in file order, each handed to `visit`.
-    pub fn for_each(&self, mut visit: impl FnMut(&Recorded)) -> anyhow::Result<()> {
-        for message in mcap::MessageStream::new(&self.bytes)? {
-            let m = message?;
-            visit(&Recorded {
-                topic: &m.channel.topic,
-                schema: m.channel.schema.as_ref().map(|s| s.name.as_str()),
-                log_ns: m.log_time,
-                publish_ns: m.publish_time,
-                data: &m.data,
-            });
+    fn full(&self, limits: &Limits, log_ns: u64) -> bool {
+        let bytes = self.file.metadata().map_or(0, |m| m.len());
+        let span = Duration::from_nanos(log_ns.saturating_sub(self.first_log_ns.unwrap_or(log_ns)));
+        limits.full(bytes, span)
+    }
+
+    /// The counters, the summary and the footer: a complete file.
+    fn finish(mut self, counts: &[(&'static str, TopicCounts)]) -> anyhow::Result<PathBuf> {
+        let mut recorder =
+            BTreeMap::from([("encode_failures".to_owned(), self.failures.to_string())]);
+        for (topic, c) in counts {
+            recorder.insert(format!("{topic}.recorded"), c.recorded.to_string());
+            recorder.insert(format!("{topic}.lost"), c.lost.to_string());
+            recorder.insert(format!("{topic}.dropped"), c.dropped.to_string());
+        }
+        self.w.write_metadata(&Metadata {
+            name: RECORDER_METADATA.to_owned(),
+            metadata: recorder,
+        })?;
+        self.w.finish()?;
+        self.w.flush()?;
+        self.file.sync_data()?;
+        Ok(self.path)
+    }
+}
+
+/// The recording being written: the file open, or the series' current
+/// file.
+pub struct Writer {
+    output: Output,
+    series: Option<Series>,
+    index: u64,
+    segment: Segment,
+}
+
+impl Writer {
+    /// Creates the (first) file: a path that cannot be written is an error
+    /// before anything is recorded.
+    pub fn create(output: Output) -> anyhow::Result<Self> {
+        let series = output.limits.splits().then(|| Series::new(&output.path));
+        let index = series.as_ref().map_or(0, Series::next_index);
+        let path = series
+            .as_ref()
+            .map_or_else(|| output.path.clone(), |s| s.path(index));
+        let segment = Segment::create(&path, &output, series.as_ref().map(|_| index))?;
+        Ok(Self {
+            output,
+            series,
+            index,
+            segment,
+        })
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.segment.path
+    }
+
+    /// Finishes the current file and opens the next of the series, then
+    /// keeps the directory within its budget.
+    fn rotate(&mut self, series: &Series, out: &mut Written) -> anyhow::Result<()> {
+        self.index += 1;
+        let next = Segment::create(&series.path(self.index), &self.output, Some(self.index))?;
+        let done = std::mem::replace(&mut self.segment, next);
+        let path = done.finish(&[])?;
+        tracing::info!(file = %path.display(), "recording file complete");
+        out.files.push(path);
+        for gone in series.prune(&self.output.limits, &self.segment.path, SystemTime::now()) {
+            tracing::info!(file = %gone.display(), "deleted: beyond the recording budget");
         }
         Ok(())
     }
 
-    /// The exactly recorded samples of `topic`, in order, with their log
-    /// times.
-    pub fn samples<T: Sample + DeserializeOwned>(
-        &self,
-        topic: &str,
-    ) -> anyhow::Result<Vec<(u64, T)>> {
-        let mut out = Vec::new();
-        let mut failure = None;
-        self.for_each(|m| {
-            if m.topic == topic && failure.is_none() {
-                match decode::<T>(m.data) {
-                    Ok(sample) => out.push((m.log_ns, sample)),
-                    Err(e) => failure = Some(anyhow!("{topic}: undecodable sample: {e}")),
-                }
+    /// Writes everything `samples` brings until it closes, splitting and
+    /// pruning as the limits say. A write that fails (a full disk) ends
+    /// the writing, not the recorder: `status` says so, and what follows is
+    /// counted as not written. The last file gets the recorder's counters
+    /// (`counts`, sent when the recorder stops).
+    pub fn run(
+        mut self,
+        samples: &Receiver<Taken>,
+        counts: &Receiver<Vec<(&'static str, TopicCounts)>>,
+        status: &WriterStatus,
+    ) -> Written {
+        let mut out = Written::default();
+        let fail = |out: &mut Written, why: String| {
+            tracing::error!("recording stopped: {why}");
+            status.failed.store(true, Ordering::Relaxed);
+            out.failure = Some(why);
+        };
+        let series = self.series.clone();
+        for taken in samples {
+            if out.failure.is_some() {
+                out.not_written += 1;
+                continue;
             }
-        })?;
-        failure.map_or(Ok(out), Err)
-    }
-
-    /// A metadata record's entries.
-    pub fn metadata(&self, name: &str) -> anyhow::Result<BTreeMap<String, String>> {
-        for record in mcap::read::LinearReader::new(&self.bytes)? {
-            if let mcap::records::Record::Metadata(m) = record?
-                && m.name == name
+            if let Some(series) = &series
+                && self.segment.full(&self.output.limits, taken.log_ns)
+                && let Err(e) = self.rotate(series, &mut out)
             {
-                return Ok(m.metadata);
+                fail(&mut out, format!("starting the next file: {e:#}"));
+                out.not_written += 1;
+                continue;
+            }
+            match self.segment.write(&taken) {
+                Ok(n) => out.messages += n,
+                Err(e) => {
+                    // Dropping the writer tries to finish the file; on a
+                    // full disk that fails too, and the complete chunks
+                    // stay readable (`agv record --recover`).
+                    fail(
+                        &mut out,
+                        format!("writing {}: {e}", self.segment.path.display()),
+                    );
+                    out.not_written += 1;
+                }
             }
         }
-        Err(anyhow!("no metadata record {name:?}"))
-    }
-
-    /// The channels, sorted by topic.
-    pub fn channels(&self) -> anyhow::Result<Vec<ChannelInfo>> {
-        let summary =
-            mcap::read::Summary::read(&self.bytes)?.ok_or_else(|| anyhow!("no summary section"))?;
-        let mut out: Vec<_> = summary
-            .channels
-            .values()
-            .map(|c| {
-                let (name, data) = c.schema.as_ref().map_or((String::new(), Vec::new()), |s| {
-                    (s.name.clone(), s.data.to_vec())
-                });
-                ChannelInfo {
-                    topic: c.topic.clone(),
-                    encoding: c.message_encoding.clone(),
-                    schema: name,
-                    schema_text: data,
-                }
-            })
-            .collect();
-        out.sort_by(|a, b| a.topic.cmp(&b.topic));
-        Ok(out)
+        let path = self.segment.path.clone();
+        if out.failure.is_none() {
+            let counts = counts.try_recv().unwrap_or_default();
+            if let Err(e) = self.segment.finish(&counts) {
+                fail(&mut out, format!("finishing {}: {e:#}", path.display()));
+            }
+        }
+        out.files.push(path);
+        out
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use agv_shared::msg::{ScanFrame, Track, TrackList};
+    use agv_shared::msg::{Sample, ScanFrame, Track, TrackList};
+    use serde::de::DeserializeOwned;
 
     fn round_trip<T: Sample + serde::Serialize + DeserializeOwned + PartialEq>(sample: T) {
         let raw = Recordable::raw(&sample).unwrap();

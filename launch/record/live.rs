@@ -199,7 +199,7 @@ pub fn run(common: &Common, args: &ViewArgs) -> Outcome {
         .context("starting the server thread")
         .map_err(exit::runtime)?;
     tracing::info!(listen = %args.listen, topics = ?names, "serving the Foxglove WebSocket protocol");
-    let counts = pump(&ctx, "viewer", &mut taps, &tx, None)?;
+    let counts = pump(&ctx, "viewer", &mut taps, &tx, None, &|| false)?;
     drop(tx);
     let _ = server.join();
     let dropped: u64 = counts.iter().map(|(_, c)| c.dropped).sum();

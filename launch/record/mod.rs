@@ -14,11 +14,14 @@ pub mod file;
 pub mod foxglove;
 #[cfg(feature = "live")]
 pub mod live;
+mod recording;
+pub mod recover;
+pub mod rotate;
 mod sample;
 
 pub use sample::{Taken, TopicCounts};
 
-use crate::args::{Common, parse_duration};
+use crate::args::{Common, MAX_DURATION_S, duration_in, parse_duration, size_at_least};
 use crate::context::Context;
 use crate::exit::{self, Outcome};
 use agv_shared::clock::Clock;
@@ -38,14 +41,29 @@ use std::time::Instant;
 /// `agv record`.
 #[derive(Debug, Clone, Args)]
 #[command(
+    group(clap::ArgGroup::new("split").args(["max_size", "max_duration"]).multiple(true)),
     after_help = "Channels: each topic exactly (postcard, for `agv replay`) and as a \
-Foxglove view (/scan LaserScan, /tf, /pose/* PoseInFrame, /tracks SceneUpdate, the rest as JSON).\n\n\
-Example:\n  agv record -o run.mcap --duration 30s"
+Foxglove view (/scan LaserScan, /tf, /pose/* PoseInFrame, /tracks SceneUpdate, /agv/<topic> \
+the sample's fields).\n\n\
+A write that fails (a full disk) stops the recording, not the recorder: its heartbeat says \
+degraded, and it exits 2 when stopped.\n\n\
+Examples:\n  agv record -o run.mcap --duration 30s\n  \
+agv record -o /var/log/agv/run.mcap --max-size 500MB --keep-size 20GB --keep-age 7d\n  \
+agv record --recover run.mcap            # writes run.recovered.mcap"
 )]
 pub struct RecordArgs {
-    /// The MCAP file to write (replaced if it exists).
-    #[arg(short, long, value_name = "FILE.mcap")]
-    pub output: PathBuf,
+    /// The MCAP file to write (replaced if it exists, never through a
+    /// link). With --max-size or --max-duration, the name of a series:
+    /// NAME-0000.mcap, NAME-0001.mcap, ..., numbered on after the files of
+    /// that name already in the directory. With --recover, the recovered
+    /// copy [default: FILE.recovered.mcap].
+    #[arg(
+        short,
+        long,
+        value_name = "FILE.mcap",
+        required_unless_present = "recover"
+    )]
+    pub output: Option<PathBuf>,
     /// Topics to record, comma-separated [default: scan/front, pose/nav,
     /// pose/fused, pose/true, tracks, drive/command, goal, wheels/state].
     #[arg(long, value_delimiter = ',', value_name = "TOPIC,...")]
@@ -60,7 +78,36 @@ pub struct RecordArgs {
     /// The scenario being run, noted in the file for `agv replay`.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
+    /// Start the next file of the series once this one has this many
+    /// bytes (e.g. 500MB; at least 100kB). Every file is complete; one may
+    /// exceed the size by the chunk being written (about 200 kB).
+    #[arg(long, value_name = "SIZE", value_parser = size_at_least(MIN_FILE_BYTES))]
+    pub max_size: Option<u64>,
+    /// Start the next file of the series once this one spans this long of
+    /// the run's clock (e.g. 10m; at least 1 s).
+    #[arg(long, value_parser = duration_in(1.0, MAX_DURATION_S))]
+    pub max_duration: Option<Duration>,
+    /// Delete the series' oldest files while all of them take more than
+    /// this (e.g. 20GB). Needs --max-size or --max-duration.
+    #[arg(long, value_name = "SIZE", value_parser = size_at_least(1), requires = "split")]
+    pub keep_size: Option<u64>,
+    /// Delete the series' files last written longer ago than this (e.g.
+    /// 7d). Needs --max-size or --max-duration.
+    #[arg(long, value_parser = parse_duration, requires = "split")]
+    pub keep_age: Option<Duration>,
+    /// Copy every complete chunk of a recording cut short (the recorder
+    /// killed, the disk full) into a complete file, then exit. Exit 1 if
+    /// FILE is no MCAP file or the copy exists.
+    #[arg(
+        long,
+        value_name = "FILE.mcap",
+        conflicts_with_all = ["topics", "duration", "scenario", "max_size", "max_duration", "keep_size", "keep_age"]
+    )]
+    pub recover: Option<PathBuf>,
 }
+
+/// The smallest `--max-size`: a few chunks.
+pub const MIN_FILE_BYTES: u64 = 100_000;
 
 /// What `agv record` takes without `--topics`.
 pub const DEFAULT_TOPICS: &[&str] = &[
@@ -201,14 +248,16 @@ fn open_taps<'a>(
     Ok((names, taps))
 }
 
-/// Drains `taps` into `out` every millisecond, beating as `name`, until
-/// SIGINT/SIGTERM or `until`; then what is still queued. Returns each topic's counters.
+/// Drains `taps` into `out` every millisecond, beating as `name` (degraded
+/// while `degraded` says so), until SIGINT/SIGTERM or `until`; then what is
+/// still queued. Returns each topic's counters.
 fn pump(
     ctx: &Context,
     name: &str,
     taps: &mut [Box<dyn Tap + '_>],
     out: &Sender<Taken>,
     until: Option<Instant>,
+    degraded: &dyn Fn() -> bool,
 ) -> Result<Vec<(&'static str, TopicCounts)>, crate::exit::Failure> {
     let mut heartbeat = HeartbeatSender::new(&ctx.node, name).map_err(exit::runtime)?;
     let mut errors = 0u64;
@@ -221,7 +270,12 @@ fn pump(
             }
         }
         cycles += 1;
-        let _ = heartbeat.beat(now, ServiceState::Running, cycles, errors);
+        let state = if degraded() {
+            ServiceState::Degraded
+        } else {
+            ServiceState::Running
+        };
+        let _ = heartbeat.beat(now, state, cycles, errors);
     }
     // What is still queued arrived before the stop: take it too.
     let now = ctx.clock.now().ns();
@@ -231,13 +285,16 @@ fn pump(
     Ok(taps.iter().map(|t| (t.topic(), t.counts())).collect())
 }
 
-/// Records until SIGINT/SIGTERM or `--duration`.
+/// Records until SIGINT/SIGTERM or `--duration`; or recovers a file.
 pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
+    if let Some(input) = &args.recover {
+        return recover_file(input, args.output.as_deref(), args.compression);
+    }
+    let Some(path) = args.output.clone() else {
+        return Err(exit::config(anyhow::anyhow!("--output is needed")));
+    };
     let ctx = Context::open(common, "recorder")?;
     let (names, mut taps) = open_taps(&ctx.node, &args.topics)?;
-    let out = std::fs::File::create(&args.output)
-        .with_context(|| format!("creating {}", args.output.display()))
-        .map_err(exit::runtime)?;
     let mut notes = vec![
         ("domain".to_owned(), ctx.domain.name().to_owned()),
         (
@@ -252,24 +309,43 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
     if let Some(s) = &args.scenario {
         notes.push(("scenario".to_owned(), s.display().to_string()));
     }
+    let output = file::Output {
+        path,
+        compression: args.compression,
+        limits: rotate::Limits {
+            max_bytes: args.max_size,
+            max_duration: args.max_duration,
+            keep_bytes: args.keep_size,
+            keep_age: args.keep_age,
+        },
+        notes,
+    };
+    // A file larger than a size limit is a write error (EFBIG), not the
+    // signal that would kill the recorder.
+    // SAFETY: setting a signal's disposition to "ignore" runs no code of
+    // ours in a handler.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+    let writer = file::Writer::create(output).map_err(exit::runtime)?;
+    let first = writer.path().to_path_buf();
+    let status = std::sync::Arc::new(file::WriterStatus::default());
     let (tx, rx) = crossbeam_channel::bounded::<Taken>(8192);
-    let compression = args.compression;
     let (counts_tx, counts_rx) = crossbeam_channel::bounded(1);
+    let writer_status = status.clone();
     let writer = std::thread::Builder::new()
         .name("mcap-writer".into())
-        .spawn(move || file::write(out, compression, &rx, notes, &counts_rx))
+        .spawn(move || writer.run(&rx, &counts_rx, &writer_status))
         .context("starting the writer thread")
         .map_err(exit::runtime)?;
-    tracing::info!(file = %args.output.display(), topics = ?names, "recording");
+    tracing::info!(file = %first.display(), topics = ?names, "recording");
     let until = args.duration.map(|d| Instant::now() + d);
-    let counts = pump(&ctx, "recorder", &mut taps, &tx, until)?;
+    let counts = pump(&ctx, "recorder", &mut taps, &tx, until, &|| status.failed())?;
     let _ = counts_tx.send(counts.clone());
     drop(tx);
     let written = writer
         .join()
-        .map_err(|_| exit::runtime(anyhow::anyhow!("the writer thread panicked")))?
-        .with_context(|| format!("writing {}", args.output.display()))
-        .map_err(exit::runtime)?;
+        .map_err(|_| exit::runtime(anyhow::anyhow!("the writer thread panicked")))?;
     for (topic, c) in &counts {
         if c.lost + c.dropped > 0 {
             tracing::warn!(
@@ -280,11 +356,49 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
             );
         }
     }
+    let files: Vec<String> = written
+        .files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect();
     tracing::info!(
-        file = %args.output.display(),
-        messages = written,
+        files = ?files,
+        messages = written.messages,
         recorded = ?counts.iter().map(|(t, c)| format!("{t}: {}", c.recorded)).collect::<Vec<_>>(),
         "recording written"
+    );
+    match written.failure {
+        None => Ok(()),
+        Some(why) => Err(exit::runtime(anyhow::anyhow!(
+            "the recording stopped early ({} samples not written): {why}",
+            written.not_written
+        ))),
+    }
+}
+
+/// `agv record --recover INPUT [-o OUTPUT]`.
+fn recover_file(
+    input: &std::path::Path,
+    output: Option<&std::path::Path>,
+    compression: file::Compression,
+) -> Outcome {
+    let output = output.map_or_else(
+        || recover::default_output(input),
+        std::path::Path::to_path_buf,
+    );
+    let extent = recover::recover(input, &output, compression).map_err(exit::config)?;
+    println!(
+        "{}: {} messages in {} of {} bytes{}; written to {}",
+        input.display(),
+        extent.messages,
+        extent.readable_bytes,
+        std::fs::metadata(input).map_or(0, |m| m.len()),
+        if extent.complete {
+            " (the file was complete)"
+        } else {
+            " (cut short: the rest is lost)"
+        },
+        output.display()
     );
     Ok(())
 }

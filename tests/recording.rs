@@ -3,6 +3,10 @@
 //! on it at its rate with valid schemas, and `agv replay` reproduces every
 //! recorded track list and drive command exactly, and reports differences
 //! when the planner is configured otherwise.
+/// Cut short, started mid-run.
+mod cut;
+/// Split files, a directory budget, a full disk.
+mod files;
 /// The JSON channels against Foxglove's official schemas.
 pub mod foxglove;
 
@@ -240,6 +244,9 @@ pub fn check(d: &TestDomain, file: &Path, report: &Report) {
         assert_eq!(same, all, "{line}");
         assert!(all.parse::<usize>().unwrap() > 1000, "{line}");
     }
+    // Cut short and started mid-run: what is there replays.
+    cut::check_cut_short(d, file);
+    cut::check_mid_run(d, file, 45.0);
     // ... and differences, exit 2, for a planner sent elsewhere.
     let changed = d.run(&["replay", file.to_str().unwrap(), "--goal", "24,3"]);
     assert_eq!(changed.status.code(), Some(2), "{}", changed.stdout);

@@ -265,8 +265,13 @@ impl Segment {
             metadata: recorder,
         })?;
         self.w.finish()?;
-        self.w.flush()?;
-        self.file.sync_data()?;
+        // The footer is in the buffer until the buffer is flushed; a
+        // failure there is a failure of the file.
+        self.w
+            .into_inner()
+            .into_inner()
+            .map_err(std::io::IntoInnerError::into_error)?
+            .sync_data()?;
         Ok(self.path)
     }
 }

@@ -84,12 +84,31 @@ impl TestDomain {
         self.spawn_with_env(args, &[])
     }
 
+    /// Like [`TestDomain::spawn`], under `wrapper` (a program that runs
+    /// the command it is given, e.g. `prlimit --fsize=N`).
+    pub fn spawn_under(&mut self, wrapper: &[&str], args: &[&str]) -> Spawned {
+        let inner = self.command(args);
+        let mut command = Command::new(wrapper[0]);
+        command
+            .args(&wrapper[1..])
+            .arg(inner.get_program())
+            .args(inner.get_args())
+            .env_remove("AGV_DOMAIN")
+            .env("RUST_LOG", "warn")
+            .stdin(Stdio::null());
+        self.spawn_command(command)
+    }
+
     /// Like [`TestDomain::spawn`], with extra environment variables.
     pub fn spawn_with_env(&mut self, args: &[&str], env: &[(&str, &str)]) -> Spawned {
         let mut command = self.command(args);
         for (k, v) in env {
             command.env(k, v);
         }
+        self.spawn_command(command)
+    }
+
+    fn spawn_command(&mut self, mut command: Command) -> Spawned {
         let mut child = command
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())

@@ -97,3 +97,122 @@ fn foxglove_gets_the_live_scans_it_subscribes_to() {
     }
     let _ = socket.close(None);
 }
+
+/// Reads binary frames on channel subscription `id` for `span`; returns
+/// how late each arrived: now (CLOCK_MONOTONIC) minus the frame's stamp,
+/// which is the viewer's wall clock when it took the sample.
+fn lateness(socket: &mut WebSocket<TcpStream>, span: Duration) -> Vec<Duration> {
+    let end = Instant::now() + span;
+    let mut out = Vec::new();
+    while Instant::now() < end {
+        let Message::Binary(frame) = socket.read().unwrap() else {
+            continue;
+        };
+        if frame[0] != 1 {
+            continue;
+        }
+        let stamp = u64::from_le_bytes(frame[5..13].try_into().unwrap());
+        let now = agv_shared::clock::MonotonicClock::now_ns();
+        out.push(Duration::from_nanos(now.saturating_sub(stamp)));
+    }
+    out
+}
+
+/// Connects, waits for the /scan advert and subscribes to it as `id`.
+fn subscribed_to_scans(port: u16, id: u32) -> WebSocket<TcpStream> {
+    let mut socket = connect(port);
+    let info = next_json(&mut socket);
+    assert_eq!(info["op"], "serverInfo", "{info}");
+    let scan = loop {
+        let m = next_json(&mut socket);
+        if let Some(c) = m["channels"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .find(|c| c["topic"] == "/scan")
+        {
+            break c.clone();
+        }
+    };
+    let subscribe = serde_json::json!({"op": "subscribe",
+        "subscriptions": [{"id": id, "channelId": scan["id"]}]});
+    socket.send(Message::text(subscribe.to_string())).unwrap();
+    socket
+}
+
+#[test]
+fn a_client_that_never_handshakes_delays_no_other_client() {
+    use std::io::Write as _;
+    let mut d = TestDomain::new("live-silent");
+    let port = free_port();
+    let listen = format!("127.0.0.1:{port}");
+    d.spawn(&["run", "scan-pattern", "--rate-hz", "25"]);
+    d.spawn(&["view", "--listen", &listen, "--topics", "scan/front"]);
+    let mut first = subscribed_to_scans(port, 1);
+    // Connections that never finish their handshake: one silent, one
+    // with half a request.
+    let silent = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let mut half = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    half.write_all(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n")
+        .unwrap();
+    // A second real client still connects at once ...
+    let started = Instant::now();
+    let mut second = subscribed_to_scans(port, 2);
+    let connected_in = started.elapsed();
+    // ... and both get every scan promptly while the silent ones wait
+    // (each read on its own thread, as two viewers would).
+    let reading = std::thread::spawn(move || {
+        let late = lateness(&mut first, Duration::from_secs(3));
+        (first, late)
+    });
+    let second_late = lateness(&mut second, Duration::from_secs(3));
+    let (mut first, first_late) = reading.join().unwrap();
+    let worst = first_late
+        .iter()
+        .chain(&second_late)
+        .max()
+        .copied()
+        .unwrap();
+    eprintln!(
+        "second client connected in {connected_in:?}; {} + {} scans, the latest {worst:?} after it was taken",
+        first_late.len(),
+        second_late.len()
+    );
+    assert!(connected_in < Duration::from_secs(1), "{connected_in:?}");
+    assert!(first_late.len() >= 60 && second_late.len() >= 60);
+    assert!(worst < Duration::from_millis(100), "{worst:?}");
+    drop((silent, half));
+    let _ = first.close(None);
+    let _ = second.close(None);
+}
+
+#[test]
+fn on_simulated_time_the_view_stamps_on_it_and_offers_the_time() {
+    let mut d = TestDomain::new("live-simtime");
+    let port = free_port();
+    let listen = format!("127.0.0.1:{port}");
+    d.spawn(&["run", "sim-clock", "--time-scale", "4"]);
+    d.wait_for_presence("clock", 1, 0);
+    d.spawn(&["--clock", "sim", "run", "scan-pattern", "--rate-hz", "25"]);
+    d.spawn(&["view", "--listen", &listen, "--topics", "scan/front"]);
+    let mut socket = connect(port);
+    let info = next_json(&mut socket);
+    assert_eq!(info["capabilities"], serde_json::json!(["time"]), "{info}");
+    // A time message (op 2) on the simulated clock: far from the host's
+    // monotonic clock, which has run since boot.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        assert!(Instant::now() < deadline, "no time message");
+        let Message::Binary(frame) = socket.read().unwrap() else {
+            continue;
+        };
+        if frame[0] == 2 {
+            let time = u64::from_le_bytes(frame[1..9].try_into().unwrap());
+            let monotonic = agv_shared::clock::MonotonicClock::now_ns();
+            eprintln!("time {time} ns, host monotonic {monotonic} ns");
+            assert!(time > 0 && time < 120_000_000_000, "{time}");
+            break;
+        }
+    }
+    let _ = socket.close(None);
+}

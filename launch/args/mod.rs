@@ -34,6 +34,17 @@ pub struct Common {
     pub clock: ClockKind,
 }
 
+/// Whether the run's clock was chosen (`--clock` or `AGV_CLOCK`) rather than
+/// left at its default: a tool that only looks (`agv view`, `agv record`)
+/// then follows the domain instead.
+pub fn clock_given() -> bool {
+    std::env::var_os("AGV_CLOCK").is_some()
+        || std::env::args_os().any(|a| {
+            let a = a.to_string_lossy();
+            a == "--clock" || a.starts_with("--clock=")
+        })
+}
+
 /// Which clock stamps and ages are in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ClockKind {

@@ -285,6 +285,25 @@ fn pump(
     Ok(taps.iter().map(|t| (t.topic(), t.counts())).collect())
 }
 
+/// `common` with the clock the domain runs on: simulated time if someone
+/// publishes its clock, unless `--clock` (or `AGV_CLOCK`) chose one. A
+/// recorder or viewer started by hand against a simulation then stamps on
+/// the simulation's time, as the samples are.
+pub(crate) fn the_runs_clock(common: &Common) -> Result<Common, crate::exit::Failure> {
+    let mut common = common.clone();
+    if !crate::args::clock_given() {
+        let probe = Context::open(&common, "clock-probe")?;
+        let simulated = agv_shared::transport::presence(&probe.node, &agv_shared::topics::CLOCK)
+            .ok()
+            .flatten()
+            .is_some_and(|p| p.publishers > 0);
+        if simulated {
+            common.clock = crate::args::ClockKind::Sim;
+        }
+    }
+    Ok(common)
+}
+
 /// Records until SIGINT/SIGTERM or `--duration`; or recovers a file.
 pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
     if let Some(input) = &args.recover {
@@ -293,6 +312,7 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
     let Some(path) = args.output.clone() else {
         return Err(exit::config(anyhow::anyhow!("--output is needed")));
     };
+    let common = &the_runs_clock(common)?;
     let ctx = Context::open(common, "recorder")?;
     let (names, mut taps) = open_taps(&ctx.node, &args.topics)?;
     let mut notes = vec![

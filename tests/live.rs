@@ -74,7 +74,17 @@ fn foxglove_gets_the_live_scans_it_subscribes_to() {
     assert_eq!(scan["schemaName"], "foxglove.LaserScan");
     assert_eq!(scan["schemaEncoding"], "jsonschema");
     let schema: serde_json::Value = serde_json::from_str(scan["schema"].as_str().unwrap()).unwrap();
-    assert_eq!(schema["title"], "foxglove.LaserScan");
+    // Foxglove's own schema, as vendored, and every scan valid against it.
+    let official: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/launch/record/foxglove/schemas/foxglove.LaserScan.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(schema, official);
+    let validator = jsonschema::validator_for(&official).unwrap();
 
     let subscribe = serde_json::json!({"op": "subscribe",
         "subscriptions": [{"id": 7, "channelId": scan["id"]}]});
@@ -91,6 +101,11 @@ fn foxglove_gets_the_live_scans_it_subscribes_to() {
         assert!(stamp > last_stamp, "receive times increase");
         last_stamp = stamp;
         let message: serde_json::Value = serde_json::from_slice(&frame[13..]).unwrap();
+        let errors: Vec<String> = validator
+            .iter_errors(&message)
+            .map(|e| e.to_string())
+            .collect();
+        assert!(errors.is_empty(), "{errors:?}");
         assert_eq!(message["frame_id"], "laser");
         assert!(!message["ranges"].as_array().unwrap().is_empty());
         scans += 1;

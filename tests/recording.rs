@@ -40,6 +40,19 @@ fn rate(recording: &Recording, topic: &str) -> (f64, usize) {
     )
 }
 
+/// The first message on the JSON channel `topic`.
+fn first_json(recording: &Recording, topic: &str) -> serde_json::Value {
+    let mut first = None;
+    recording
+        .for_each(|m| {
+            if m.topic == topic && first.is_none() {
+                first = Some(serde_json::from_slice(m.data).unwrap());
+            }
+        })
+        .unwrap();
+    first.unwrap_or_else(|| panic!("no message on {topic}"))
+}
+
 /// The file's chunks are zstd-compressed, and the run takes at most
 /// `MAX_BYTES_PER_SIM_S`.
 fn assert_compressed(file: &Path, report: &Report) {
@@ -154,15 +167,7 @@ pub fn check(d: &TestDomain, file: &Path, report: &Report) {
     assert_compressed(file, report);
     // The check fails on what the recorder wrote before issue #18: scene
     // entities without the primitive lists Foxglove requires.
-    let mut tracks_view = None;
-    recording
-        .for_each(|m| {
-            if m.topic == "/tracks" && tracks_view.is_none() {
-                tracks_view = Some(serde_json::from_slice::<serde_json::Value>(m.data).unwrap());
-            }
-        })
-        .unwrap();
-    let mut old = tracks_view.unwrap();
+    let mut old = first_json(&recording, "/tracks");
     let official = foxglove::official("foxglove.SceneUpdate").unwrap();
     assert!(foxglove::errors(&official, &old).is_empty());
     for entity in old["entities"].as_array_mut().unwrap() {
@@ -196,15 +201,7 @@ pub fn check(d: &TestDomain, file: &Path, report: &Report) {
             .unwrap()
             .is_empty()
     );
-    let mut scan_view = None;
-    recording
-        .for_each(|m| {
-            if m.topic == "/scan" && scan_view.is_none() {
-                scan_view = Some(serde_json::from_slice::<serde_json::Value>(m.data).unwrap());
-            }
-        })
-        .unwrap();
-    let scan_view = scan_view.unwrap();
+    let scan_view = first_json(&recording, "/scan");
     assert_eq!(scan_view["ranges"].as_array().unwrap().len(), 1081);
     assert_eq!(scan_view["frame_id"], "laser");
     // The emulated scanner sends no remission: no 1 081 zeros per scan.

@@ -103,7 +103,8 @@ pub const CHUNK_BYTES: u64 = 1 << 20;
 /// so a quiet recording loses at most this much at a power cut.
 const SYNC_EVERY: Duration = Duration::from_secs(5);
 
-fn writer(out: File, compression: Compression) -> mcap::McapResult<McapWriter> {
+/// An MCAP writer on `out` with the recorder's chunking and compression.
+pub(super) fn writer(out: File, compression: Compression) -> mcap::McapResult<McapWriter> {
     let compression = match compression {
         Compression::Zstd => Some(mcap::Compression::Zstd),
         Compression::Lz4 => Some(mcap::Compression::Lz4),

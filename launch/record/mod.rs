@@ -307,7 +307,7 @@ pub(crate) fn the_runs_clock(common: &Common) -> Result<Common, crate::exit::Fai
 /// Records until SIGINT/SIGTERM or `--duration`; or recovers a file.
 pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
     if let Some(input) = &args.recover {
-        return recover_file(input, args.output.as_deref(), args.compression);
+        return recover::run(input, args.output.as_deref(), args.compression);
     }
     let Some(path) = args.output.clone() else {
         return Err(exit::config(anyhow::anyhow!("--output is needed")));
@@ -394,31 +394,4 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
             written.not_written
         ))),
     }
-}
-
-/// `agv record --recover INPUT [-o OUTPUT]`.
-fn recover_file(
-    input: &std::path::Path,
-    output: Option<&std::path::Path>,
-    compression: file::Compression,
-) -> Outcome {
-    let output = output.map_or_else(
-        || recover::default_output(input),
-        std::path::Path::to_path_buf,
-    );
-    let extent = recover::recover(input, &output, compression).map_err(exit::config)?;
-    println!(
-        "{}: {} messages in {} of {} bytes{}; written to {}",
-        input.display(),
-        extent.messages,
-        extent.readable_bytes,
-        std::fs::metadata(input).map_or(0, |m| m.len()),
-        if extent.complete {
-            " (the file was complete)"
-        } else {
-            " (cut short: the rest is lost)"
-        },
-        output.display()
-    );
-    Ok(())
 }

@@ -2,12 +2,11 @@
 //! the disk full, the power gone) copied into a complete file: every
 //! message of every complete chunk, the run's notes, and a record of what
 //! was recovered.
-use super::file::{CHUNK_BYTES, Compression, Extent, Recording};
+use super::file::{Compression, Extent, Recording, writer};
 use anyhow::{Context as _, anyhow};
 use mcap::records::Metadata;
 use std::collections::BTreeMap;
 use std::fs::OpenOptions;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// The metadata record a recovered file gets.
@@ -32,18 +31,7 @@ pub fn recover(input: &Path, output: &Path, compression: Compression) -> anyhow:
         .create_new(true)
         .open(output)
         .with_context(|| format!("creating {} (it must not exist)", output.display()))?;
-    let compression = match compression {
-        Compression::Zstd => Some(mcap::Compression::Zstd),
-        Compression::Lz4 => Some(mcap::Compression::Lz4),
-        Compression::None => None,
-    };
-    let mut w = mcap::WriteOptions::new()
-        .compression(compression)
-        .chunk_size(Some(CHUNK_BYTES))
-        .compression_threads(0)
-        .profile("")
-        .library(concat!("agv ", env!("CARGO_PKG_VERSION")))
-        .create(BufWriter::new(out))?;
+    let mut w = writer(out, compression)?;
     for (name, metadata) in recording.all_metadata()? {
         w.write_metadata(&Metadata { name, metadata })?;
     }
@@ -73,4 +61,24 @@ pub fn recover(input: &Path, output: &Path, compression: Compression) -> anyhow:
     })?;
     w.finish()?;
     Ok(extent)
+}
+
+/// `agv record --recover INPUT [-o OUTPUT]`: prints what was recovered.
+pub fn run(input: &Path, output: Option<&Path>, compression: Compression) -> crate::exit::Outcome {
+    let output = output.map_or_else(|| default_output(input), Path::to_path_buf);
+    let extent = recover(input, &output, compression).map_err(crate::exit::config)?;
+    println!(
+        "{}: {} messages in {} of {} bytes{}; written to {}",
+        input.display(),
+        extent.messages,
+        extent.readable_bytes,
+        std::fs::metadata(input).map_or(0, |m| m.len()),
+        if extent.complete {
+            " (the file was complete)"
+        } else {
+            " (cut short: the rest is lost)"
+        },
+        output.display()
+    );
+    Ok(())
 }

@@ -7,6 +7,8 @@
 //! had; with the same code and configuration every output is bit for bit
 //! the recorded one. A regression tool: change the tracker or the planner,
 //! replay a run, and see where the vehicle would have done otherwise.
+mod tracks;
+
 use crate::args::PlannerArgs;
 use crate::exit::{self, Failure, Outcome};
 use crate::record::file::Recording;
@@ -14,7 +16,7 @@ use agv_planner::node::PlannerNode;
 use agv_shared::msg::{CommandOrigin, DriveCommand, FusedPose, Goal, ScanFrame, TrackList, inputs};
 use anyhow::anyhow;
 use clap::Args;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 
 /// `agv replay`.
@@ -66,51 +68,6 @@ pub struct Comparison {
     pub differences: Vec<String>,
 }
 
-/// How far a track that began before a mid-run recording may be from its
-/// recorded self: its filter state is the sum of scans the file does not
-/// have, so it converges on the recorded one but never to the bit.
-const HISTORY_TOLERANCE_M: f32 = 0.02;
-/// ... and its velocity, m/s.
-const HISTORY_TOLERANCE_MPS: f32 = 0.05;
-
-/// Whether `recorded` began before the recording (whose first list is
-/// `elapsed_s` before it).
-fn older_than_the_recording(recorded: &agv_shared::msg::Track, elapsed_s: f64) -> bool {
-    f64::from(recorded.age_s) > elapsed_s + 0.5
-}
-
-/// A replayed track against its recorded self, both without id and age
-/// (counted from the tracker's start); within the tolerances if it began
-/// before the recording.
-fn same_track(
-    replayed: &agv_shared::msg::Track,
-    recorded: &agv_shared::msg::Track,
-    history: bool,
-) -> bool {
-    let strip = |t: &agv_shared::msg::Track| agv_shared::msg::Track {
-        id: 0,
-        age_s: 0.0,
-        ..*t
-    };
-    if !history {
-        return strip(replayed) == strip(recorded);
-    }
-    let near = |a: [f32; 2], b: [f32; 2], tol: f32| (a[0] - b[0]).hypot(a[1] - b[1]) <= tol;
-    replayed.state == recorded.state
-        && replayed.class == recorded.class
-        && near(
-            replayed.position_m,
-            recorded.position_m,
-            HISTORY_TOLERANCE_M,
-        )
-        && near(
-            replayed.velocity_mps,
-            recorded.velocity_mps,
-            HISTORY_TOLERANCE_MPS,
-        )
-        && near(replayed.extent_m, recorded.extent_m, HISTORY_TOLERANCE_M)
-}
-
 /// How long a replay of a recording started mid-run feeds the tracker and
 /// planner before comparing: long enough for a tracker's M-of-N
 /// confirmation and a planner's smoothing.
@@ -132,38 +89,6 @@ fn recorded_input<T>(
         return Ok(None);
     }
     samples.get(&stamp).map(Some).ok_or_else(missing)
-}
-
-/// A replayed track list against the recorded one: bit for bit, or for a
-/// mid-run recording (`mid_run`: the list `elapsed_s` after its first)
-/// without ids and ages, tracks older than the recording within tolerances.
-/// Returns whether they are the same, how many tracks were compared within
-/// tolerances, and how many of those were not within them.
-fn same_tracks(
-    replayed: &TrackList,
-    recorded: &TrackList,
-    mid_run: Option<f64>,
-) -> (bool, usize, usize) {
-    let Some(elapsed_s) = mid_run else {
-        let same = replayed.count == recorded.count
-            && replayed.overflow_dropped == recorded.overflow_dropped
-            && replayed.tracks() == recorded.tracks();
-        return (same, 0, 0);
-    };
-    let (mut approximate, mut off) = (0, 0);
-    let mut same =
-        replayed.count == recorded.count && replayed.overflow_dropped == recorded.overflow_dropped;
-    for (a, b) in replayed.tracks().iter().zip(recorded.tracks()) {
-        let history = older_than_the_recording(b, elapsed_s);
-        approximate += usize::from(history);
-        let close = same_track(a, b, history);
-        if history {
-            off += usize::from(!close);
-        } else {
-            same &= close;
-        }
-    }
-    (same, approximate, off)
 }
 
 /// The first stamp of each topic's samples: an input stamped earlier was
@@ -197,138 +122,187 @@ fn describe(c: &DriveCommand) -> String {
     )
 }
 
-/// Replays `recording` with `planner` configured by `args`.
-pub fn compare(
-    recording: &Recording,
-    args: &PlannerArgs,
-    show: usize,
-) -> Result<Comparison, Failure> {
-    let runtime = |e: anyhow::Error| exit::runtime(e);
-    let scans: HashMap<u64, ScanFrame> = by_stamp(
-        recording
-            .samples::<ScanFrame>("scan/front")
-            .map_err(runtime)?,
-        |s| s.header.stamp_ns,
-    );
-    let poses: HashMap<u64, FusedPose> = by_stamp(
-        recording
-            .samples::<FusedPose>("pose/fused")
-            .map_err(runtime)?,
-        |p| p.header.stamp_ns,
-    );
-    let goals: HashMap<u64, Goal> =
-        by_stamp(recording.samples::<Goal>("goal").map_err(runtime)?, |g| {
+/// What a recording holds for the replay, by stamp, and where each topic
+/// begins in it.
+struct Recorded {
+    scans: HashMap<u64, ScanFrame>,
+    poses: HashMap<u64, FusedPose>,
+    goals: HashMap<u64, Goal>,
+    lists: Vec<(u64, TrackList)>,
+    commands: Vec<(u64, DriveCommand)>,
+    /// The first stamp of each: an input stamped earlier was sent before
+    /// the recording started.
+    scans_from: u64,
+    poses_from: u64,
+    goals_from: u64,
+    lists_from: u64,
+    /// Outputs stamped before this are replayed, not compared (warm-up).
+    compare_from: u64,
+}
+
+impl Recorded {
+    fn read(recording: &Recording) -> Result<Self, Failure> {
+        let runtime = |e: anyhow::Error| exit::runtime(e);
+        let scans = by_stamp(
+            recording
+                .samples::<ScanFrame>("scan/front")
+                .map_err(runtime)?,
+            |s| s.header.stamp_ns,
+        );
+        let poses = by_stamp(
+            recording
+                .samples::<FusedPose>("pose/fused")
+                .map_err(runtime)?,
+            |p| p.header.stamp_ns,
+        );
+        let goals = by_stamp(recording.samples::<Goal>("goal").map_err(runtime)?, |g| {
             g.header.stamp_ns
         });
-    let recorded_lists = recording.samples::<TrackList>("tracks").map_err(runtime)?;
-    let commands = recording
-        .samples::<DriveCommand>("drive/command")
-        .map_err(runtime)?;
-    if recorded_lists.is_empty() || commands.is_empty() {
-        return Err(exit::config(anyhow!(
-            "the recording has no tracks or no drive/command samples: record them (the default topics do)"
-        )));
-    }
-    let (config, fallback_goal) = crate::services::planner::configure(args)?;
-    let mut out = Comparison::default();
-    let note = |out: &mut Comparison, text: String| {
-        if out.differences.len() < show {
-            out.differences.push(text);
+        let lists = recording.samples::<TrackList>("tracks").map_err(runtime)?;
+        let commands = recording
+            .samples::<DriveCommand>("drive/command")
+            .map_err(runtime)?;
+        if lists.is_empty() || commands.is_empty() {
+            return Err(exit::config(anyhow!(
+                "the recording has no tracks or no drive/command samples: record them (the default topics do)"
+            )));
         }
-    };
+        let lists_from = lists
+            .iter()
+            .map(|(_, l)| l.header.stamp_ns)
+            .min()
+            .unwrap_or(u64::MAX);
+        Ok(Self {
+            scans_from: first_stamp(&scans),
+            poses_from: first_stamp(&poses),
+            goals_from: first_stamp(&goals),
+            lists_from,
+            compare_from: lists_from,
+            scans,
+            poses,
+            goals,
+            lists,
+            commands,
+        })
+    }
 
-    // The tracker node, list by list: each recorded list names its scan and
-    // pose; its lists feed the planner below, so a tracker change reaches
-    // the drive commands.
+    /// Whether the recording started mid-run: its first track list or
+    /// drive command is not its service's first (sequence numbers start at
+    /// 0).
+    fn mid_run(&self) -> bool {
+        self.lists.first().is_some_and(|(_, l)| l.header.seq != 0)
+            || self
+                .commands
+                .first()
+                .is_some_and(|(_, c)| c.header.seq != 0)
+    }
+}
+
+/// Records a difference, the first `show` of them described.
+fn note(out: &mut Comparison, show: usize, text: String) {
+    if out.differences.len() < show {
+        out.differences.push(text);
+    }
+}
+
+/// The replayed track lists by stamp, and the stamps of those skipped
+/// (their scan or pose precedes the recording).
+type ReplayedLists = (HashMap<u64, Box<TrackList>>, HashSet<u64>);
+
+/// The tracker node, list by list: each recorded list names its scan and
+/// pose; its lists feed the planner, so a tracker change reaches the drive
+/// commands.
+fn replay_tracker(
+    rec: &Recorded,
+    args: &PlannerArgs,
+    show: usize,
+    out: &mut Comparison,
+) -> Result<ReplayedLists, Failure> {
     let tracker_args = crate::args::TrackerArgs {
         params: args.params.clone(),
         pose_tolerance_ms: None,
     };
     let mut tracker = crate::services::tracker::tracker_node(&tracker_args)?;
-    let mut replayed_lists: HashMap<u64, Box<TrackList>> = HashMap::new();
-    out.mid_run = recorded_lists
-        .first()
-        .is_some_and(|(_, l)| l.header.seq != 0)
-        || commands.first().is_some_and(|(_, c)| c.header.seq != 0);
-    let (scans_from, poses_from) = (first_stamp(&scans), first_stamp(&poses));
-    let (goals_from, lists_from) = (
-        first_stamp(&goals),
-        recorded_lists
-            .iter()
-            .map(|(_, l)| l.header.stamp_ns)
-            .min()
-            .unwrap_or(u64::MAX),
-    );
-    let mut skipped_lists = std::collections::HashSet::new();
-    let compare_from = lists_from.saturating_add(if out.mid_run { WARM_UP_NS } else { 0 });
-    for (_, recorded) in &recorded_lists {
+    let mut replayed = HashMap::new();
+    let mut skipped = HashSet::new();
+    for (_, recorded) in &rec.lists {
         let stamp = recorded.header.stamp_ns;
-        if stamp < scans_from || recorded.pose_stamp_ns < poses_from {
+        if stamp < rec.scans_from || recorded.pose_stamp_ns < rec.poses_from {
             out.skipped += 1;
-            skipped_lists.insert(stamp);
+            skipped.insert(stamp);
             continue;
         }
-        let (Some(scan), Some(pose)) = (scans.get(&stamp), poses.get(&recorded.pose_stamp_ns))
-        else {
+        let (Some(scan), Some(pose)) = (
+            rec.scans.get(&stamp),
+            rec.poses.get(&recorded.pose_stamp_ns),
+        ) else {
             return Err(exit::runtime(anyhow!(
                 "the recording lacks the scan or pose of the track list at {:.3} s (samples lost while recording?)",
                 stamp as f64 * 1e-9
             )));
         };
         tracker.on_pose(pose);
-        let compared = stamp >= compare_from;
+        let compared = stamp >= rec.compare_from;
         out.track_lists += usize::from(compared);
         let list = match tracker.on_scan(scan) {
             Ok(list) => Box::new(*list),
             Err(_) if !compared => continue,
             Err(why) => {
                 out.track_lists_differing += 1;
-                note(
-                    &mut out,
-                    format!(
-                        "tracks at {:.3} s: recorded, none now ({why:?})",
-                        stamp as f64 * 1e-9
-                    ),
+                let text = format!(
+                    "tracks at {:.3} s: recorded, none now ({why:?})",
+                    stamp as f64 * 1e-9
                 );
+                note(out, show, text);
                 continue;
             }
         };
-        let mid_run = out.mid_run.then(|| (stamp - lists_from) as f64 * 1e-9);
-        let (same, approximate, off) = same_tracks(&list, recorded, mid_run);
+        let mid_run = out.mid_run.then(|| (stamp - rec.lists_from) as f64 * 1e-9);
+        let (same, approximate, off) = tracks::same_tracks(&list, recorded, mid_run);
         if compared {
             out.approximate += approximate;
             out.approximate_off += off;
-        }
-        if compared && !same {
-            out.track_lists_differing += 1;
-            note(
-                &mut out,
-                format!(
+            if !same {
+                out.track_lists_differing += 1;
+                let text = format!(
                     "tracks at {:.3} s: {} recorded, {} now",
                     stamp as f64 * 1e-9,
                     recorded.count,
                     list.count
-                ),
-            );
+                );
+                note(out, show, text);
+            }
         }
-        replayed_lists.insert(stamp, list);
+        replayed.insert(stamp, list);
     }
+    Ok((replayed, skipped))
+}
 
-    // The planner node, decision by decision: each recorded command names
-    // the scan, pose, track list and goal it was decided on; those are
-    // handed to the node before its cycle at the command's time.
+/// The planner node, decision by decision: each recorded command names the
+/// scan, pose, track list and goal it was decided on; those are handed to
+/// the node before its cycle at the command's time.
+fn replay_planner(
+    rec: &Recorded,
+    args: &PlannerArgs,
+    (lists, skipped_lists): &ReplayedLists,
+    show: usize,
+    out: &mut Comparison,
+) -> Result<(), Failure> {
+    let (config, fallback_goal) = crate::services::planner::configure(args)?;
     let mut planner = PlannerNode::new(config, fallback_goal);
-    for (_, recorded) in commands
+    for (_, recorded) in rec
+        .commands
         .iter()
         .filter(|(_, c)| c.origin() == CommandOrigin::Planner)
     {
         let now = recorded.header.stamp_ns;
         let wanted = |bit: u8| recorded.inputs & bit != 0;
-        let before_the_recording = (wanted(inputs::GOAL) && recorded.goal_stamp_ns < goals_from)
-            || (wanted(inputs::SCAN) && recorded.source_stamp_ns < scans_from)
-            || (wanted(inputs::POSE) && recorded.pose_stamp_ns < poses_from)
+        let before_the_recording = (wanted(inputs::GOAL)
+            && recorded.goal_stamp_ns < rec.goals_from)
+            || (wanted(inputs::SCAN) && recorded.source_stamp_ns < rec.scans_from)
+            || (wanted(inputs::POSE) && recorded.pose_stamp_ns < rec.poses_from)
             || (wanted(inputs::TRACKS)
-                && (recorded.tracks_stamp_ns < lists_from
+                && (recorded.tracks_stamp_ns < rec.lists_from
                     || skipped_lists.contains(&recorded.tracks_stamp_ns)));
         if before_the_recording {
             out.skipped += 1;
@@ -340,55 +314,77 @@ pub fn compare(
                 now as f64 * 1e-9
             ))
         };
-        if let Some(goal) =
-            recorded_input(wanted(inputs::GOAL), &goals, recorded.goal_stamp_ns, || {
-                missing("goal")
-            })?
-        {
+        let goal = recorded_input(
+            wanted(inputs::GOAL),
+            &rec.goals,
+            recorded.goal_stamp_ns,
+            || missing("goal"),
+        )?;
+        if let Some(goal) = goal {
             planner.on_goal(goal);
         }
-        if let Some(scan) = recorded_input(
+        let scan = recorded_input(
             wanted(inputs::SCAN),
-            &scans,
+            &rec.scans,
             recorded.source_stamp_ns,
             || missing("scan"),
-        )? {
+        )?;
+        if let Some(scan) = scan {
             planner.on_scan(scan);
         }
-        if let Some(pose) =
-            recorded_input(wanted(inputs::POSE), &poses, recorded.pose_stamp_ns, || {
-                missing("pose")
-            })?
-        {
+        let pose = recorded_input(
+            wanted(inputs::POSE),
+            &rec.poses,
+            recorded.pose_stamp_ns,
+            || missing("pose"),
+        )?;
+        if let Some(pose) = pose {
             planner.on_pose(pose);
         }
-        if let Some(list) = recorded_input(
+        let list = recorded_input(
             wanted(inputs::TRACKS),
-            &replayed_lists,
+            lists,
             recorded.tracks_stamp_ns,
             || missing("track list"),
-        )? {
+        )?;
+        if let Some(list) = list {
             planner.on_tracks(list);
         }
         let replayed = planner.tick(now).command;
-        if now < compare_from {
+        if now < rec.compare_from {
             continue;
         }
-
         out.commands += 1;
         if !same_command(&replayed, recorded) {
             out.commands_differing += 1;
-            note(
-                &mut out,
-                format!(
-                    "drive command at {:.3} s: recorded {}, now {}",
-                    now as f64 * 1e-9,
-                    describe(recorded),
-                    describe(&replayed)
-                ),
+            let text = format!(
+                "drive command at {:.3} s: recorded {}, now {}",
+                now as f64 * 1e-9,
+                describe(recorded),
+                describe(&replayed)
             );
+            note(out, show, text);
         }
     }
+    Ok(())
+}
+
+/// Replays `recording` with `planner` configured by `args`.
+pub fn compare(
+    recording: &Recording,
+    args: &PlannerArgs,
+    show: usize,
+) -> Result<Comparison, Failure> {
+    let mut rec = Recorded::read(recording)?;
+    let mut out = Comparison {
+        mid_run: rec.mid_run(),
+        ..Comparison::default()
+    };
+    if out.mid_run {
+        rec.compare_from = rec.lists_from.saturating_add(WARM_UP_NS);
+    }
+    let lists = replay_tracker(&rec, args, show, &mut out)?;
+    replay_planner(&rec, args, &lists, show, &mut out)?;
     Ok(out)
 }
 
@@ -416,8 +412,8 @@ pub fn run(args: &ReplayArgs) -> Outcome {
             c.skipped,
             WARM_UP_NS / 1_000_000_000,
             c.approximate,
-            HISTORY_TOLERANCE_M,
-            HISTORY_TOLERANCE_MPS,
+            tracks::HISTORY_TOLERANCE_M,
+            tracks::HISTORY_TOLERANCE_MPS,
             c.approximate_off
         );
     } else if c.skipped > 0 {

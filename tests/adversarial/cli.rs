@@ -58,6 +58,15 @@ fn usage_errors_are_exit_1_naming_the_input() {
         (vec!["echo"], &["<TOPIC>"]),
         (vec!["hz"], &["<TOPIC>"]),
         (vec!["scenario"], &["<FILE>"]),
+        (vec!["record"], &["--output"]),
+        (
+            vec!["record", "-o", "never.mcap", "--keep-size", "1GB"],
+            &["--max-size", "--max-duration"],
+        ),
+        (
+            vec!["record", "--recover", "never.mcap", "--duration", "1s"],
+            &["--recover", "--duration"],
+        ),
         (vec!["sim"], &["<SCENARIO>"]),
         (vec!["--clock=moon", "topics"], &["--clock", "moon"]),
         (vec!["--clock=", "topics"], &["--clock"]),

@@ -53,7 +53,7 @@ pub(super) fn duration_positive(extra: &[&str]) -> Vec<String> {
     with_long(
         &[
             "NaN", "inf", "-inf", "-1", "-1s", "0", "0ms", "1e300s", "1e-300", "1e-300s", "abc",
-            "", "1h",
+            "", "1w",
         ],
         extra,
     )
@@ -63,7 +63,7 @@ pub(super) fn duration_positive(extra: &[&str]) -> Vec<String> {
 pub(super) fn duration_from_zero(extra: &[&str]) -> Vec<String> {
     with_long(
         &[
-            "NaN", "inf", "-inf", "-1", "-1ms", "1e300s", "abc", "", "1h",
+            "NaN", "inf", "-inf", "-1", "-1ms", "1e300s", "abc", "", "1w",
         ],
         extra,
     )
@@ -73,9 +73,19 @@ pub(super) fn duration_from_zero(extra: &[&str]) -> Vec<String> {
 pub(super) fn duration_any() -> Vec<String> {
     with_long(
         &[
-            "NaN", "inf", "-inf", "-1", "-1s", "1e300s", "1e8s", "1e7m", "abc", "", "1h",
+            "NaN", "inf", "-inf", "-1", "-1s", "1e300s", "1e8s", "1e7m", "200d", "abc", "", "1w",
         ],
         &[],
+    )
+}
+
+/// A size in bytes (`size_at_least`); `extra` are the too-small ones.
+pub(super) fn size(extra: &[&str]) -> Vec<String> {
+    with_long(
+        &[
+            "NaN", "inf", "-inf", "-1", "-1MB", "1e300", "2PB", "abc", "", "MB", "1ZB", "0x10",
+        ],
+        extra,
     )
 }
 
@@ -234,6 +244,7 @@ pub(super) fn numeric_table() -> Vec<Numeric> {
     ];
     let nav = ["--link", link.as_str()];
     let mcap_out = ["-o", mcap.as_str()];
+    let mcap_split = ["-o", mcap.as_str(), "--max-size", "1MB"];
     let (speed, heading) = (real_finite(), real_finite());
     vec![
         option("run scan-pattern", "rate-hz", real_positive(&["1001"])),
@@ -296,6 +307,29 @@ pub(super) fn numeric_table() -> Vec<Numeric> {
         ),
         option_after("run record", &mcap_out, "duration", duration_any()),
         option_after("record", &mcap_out, "duration", duration_any()),
+        option_after(
+            "record",
+            &mcap_out,
+            "max-size",
+            size(&["0", "99999", "99kB"]),
+        ),
+        option_after("run record", &mcap_out, "max-size", size(&["0", "99999"])),
+        option_after(
+            "record",
+            &mcap_out,
+            "max-duration",
+            duration_positive(&["0.5s", "1e8s"]),
+        ),
+        option_after(
+            "run record",
+            &mcap_out,
+            "max-duration",
+            duration_positive(&["0.5s", "1e8s"]),
+        ),
+        option_after("record", &mcap_split, "keep-size", size(&["0"])),
+        option_after("run record", &mcap_split, "keep-size", size(&["0"])),
+        option_after("record", &mcap_split, "keep-age", duration_any()),
+        option_after("run record", &mcap_split, "keep-age", duration_any()),
         positional(
             "drive",
             "speed_mps",

@@ -25,6 +25,14 @@ impl Failure {
         }
     }
 
+    /// The same failure with `context` in front of its error.
+    pub fn context(self, context: String) -> Self {
+        match self {
+            Failure::Config(e) => Failure::Config(e.context(context)),
+            Failure::Runtime(e) => Failure::Runtime(e.context(context)),
+        }
+    }
+
     /// The error with its cause chain.
     pub fn error(&self) -> &anyhow::Error {
         match self {

@@ -22,7 +22,13 @@ fn connect(port: u16) -> WebSocket<TcpStream> {
             request
                 .headers_mut()
                 .insert("Sec-WebSocket-Protocol", SUBPROTOCOL.parse().unwrap());
-            let (socket, response) = tungstenite::client::client(request, stream).unwrap();
+            // A server with every handshake slot taken closes at once:
+            // try again, as a viewer would.
+            let Ok((socket, response)) = tungstenite::client::client(request, stream) else {
+                assert!(Instant::now() < deadline, "no handshake with agv view");
+                std::thread::sleep(Duration::from_millis(50));
+                continue;
+            };
             assert_eq!(
                 response.headers()["Sec-WebSocket-Protocol"],
                 SUBPROTOCOL,
@@ -164,22 +170,45 @@ fn a_client_that_never_handshakes_delays_no_other_client() {
     d.spawn(&["run", "scan-pattern", "--rate-hz", "25"]);
     d.spawn(&["view", "--listen", &listen, "--topics", "scan/front"]);
     let mut first = subscribed_to_scans(port, 1);
+    // The first viewer reads on its own thread throughout: while the
+    // others connect, and while the second viewer reads.
+    let reading = std::thread::spawn(move || {
+        let late = lateness(&mut first, Duration::from_secs(6));
+        (first, late)
+    });
     // Connections that never finish their handshake: one silent, one
     // with half a request.
     let silent = TcpStream::connect(("127.0.0.1", port)).unwrap();
     let mut half = TcpStream::connect(("127.0.0.1", port)).unwrap();
     half.write_all(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n")
         .unwrap();
-    // A second real client still connects at once ...
+    // ... and eight that trickle a byte of their request every 0.5 s,
+    // enough to hold every handshake slot if each read had its own
+    // timeout instead of one deadline.
+    let trickling: Vec<_> = (0..8)
+        .map(|_| {
+            std::thread::spawn(move || {
+                let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+                let request = b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Pad: aaaaaaaaaaaaaaaaaaaa";
+                let started = Instant::now();
+                for byte in request {
+                    if s.write_all(&[*byte]).is_err() {
+                        break;
+                    }
+                    std::thread::sleep(Duration::from_millis(500));
+                }
+                started.elapsed()
+            })
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(200));
+    // A second real client still connects: at once past the silent
+    // ones, within the deadline past the trickling ones.
     let started = Instant::now();
     let mut second = subscribed_to_scans(port, 2);
     let connected_in = started.elapsed();
     // ... and both get every scan promptly while the silent ones wait
     // (each read on its own thread, as two viewers would).
-    let reading = std::thread::spawn(move || {
-        let late = lateness(&mut first, Duration::from_secs(3));
-        (first, late)
-    });
     let second_late = lateness(&mut second, Duration::from_secs(3));
     let (mut first, first_late) = reading.join().unwrap();
     let worst = first_late
@@ -193,8 +222,17 @@ fn a_client_that_never_handshakes_delays_no_other_client() {
         first_late.len(),
         second_late.len()
     );
-    assert!(connected_in < Duration::from_secs(1), "{connected_in:?}");
-    assert!(first_late.len() >= 60 && second_late.len() >= 60);
+    assert!(connected_in < Duration::from_secs(3), "{connected_in:?}");
+    for t in trickling {
+        let held = t.join().unwrap();
+        // Cut off at the 2 s deadline (a write fails once the server has
+        // closed; the request would take 20 s).
+        assert!(
+            held < Duration::from_secs(6),
+            "a trickling client held on {held:?}"
+        );
+    }
+    assert!(first_late.len() >= 120 && second_late.len() >= 60);
     assert!(worst < Duration::from_millis(100), "{worst:?}");
     drop((silent, half));
     let _ = first.close(None);

@@ -10,6 +10,7 @@
 use super::foxglove;
 use super::rotate::{Limits, Series};
 use super::sample::{Recordable, Taken, TopicCounts};
+use anyhow::Context as _;
 use crossbeam_channel::Receiver;
 use mcap::records::{MessageHeader, Metadata};
 use std::collections::{BTreeMap, HashMap};
@@ -174,18 +175,42 @@ struct Segment {
 }
 
 impl Segment {
-    fn create(path: &Path, output: &Output, index: Option<u64>) -> anyhow::Result<Self> {
-        use anyhow::Context as _;
+    /// Opens `path`: a new file for a series' `index` (never one that
+    /// exists: `ErrorKind::AlreadyExists`), the one output replaced
+    /// otherwise.
+    fn open(path: &Path, index: Option<u64>) -> std::io::Result<File> {
         use std::os::unix::fs::OpenOptionsExt as _;
-        // Not through a link: a recorder running as a service must not be
-        // made to overwrite what a link points at.
-        let file = std::fs::OpenOptions::new()
+        let mut options = std::fs::OpenOptions::new();
+        options
             .write(true)
-            .create(true)
-            .truncate(true)
-            .custom_flags(libc::O_NOFOLLOW)
-            .open(path)
-            .with_context(|| format!("creating {}", path.display()))?;
+            // Not through a link: a recorder running as a service must not
+            // be made to overwrite what a link points at. Not blocking: a
+            // FIFO without a reader is refused, not waited on.
+            .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
+        if index.is_some() {
+            options.create_new(true);
+        } else {
+            options.create(true).truncate(true);
+        }
+        let file = options.open(path).map_err(|e| {
+            if e.raw_os_error() == Some(libc::ELOOP) {
+                std::io::Error::other("it is a symbolic link: refused")
+            } else {
+                e
+            }
+        })?;
+        if !file.metadata()?.is_file() {
+            return Err(std::io::Error::other("not a regular file"));
+        }
+        Ok(file)
+    }
+
+    fn create(
+        file: File,
+        path: &Path,
+        output: &Output,
+        index: Option<u64>,
+    ) -> anyhow::Result<Self> {
         let handle = file.try_clone()?;
         let mut w = writer(file, output.compression)?;
         let mut notes: BTreeMap<String, String> = output.notes.iter().cloned().collect();
@@ -290,18 +315,53 @@ impl Writer {
     /// Creates the (first) file: a path that cannot be written is an error
     /// before anything is recorded.
     pub fn create(output: Output) -> anyhow::Result<Self> {
+        if output.path.is_dir() || output.path.as_os_str().to_string_lossy().ends_with('/') {
+            return Err(anyhow::anyhow!(
+                "{} is a directory: name a file (run.mcap)",
+                output.path.display()
+            ));
+        }
         let series = output.limits.splits().then(|| Series::new(&output.path));
-        let index = series.as_ref().map_or(0, Series::next_index);
-        let path = series
-            .as_ref()
-            .map_or_else(|| output.path.clone(), |s| s.path(index));
-        let segment = Segment::create(&path, &output, series.as_ref().map(|_| index))?;
+        let (segment, index) = match &series {
+            Some(s) => Self::next_in_series(s, s.next_index(), &output)?,
+            None => {
+                let file = Segment::open(&output.path, None)
+                    .with_context(|| format!("creating {}", output.path.display()))?;
+                (Segment::create(file, &output.path, &output, None)?, 0)
+            }
+        };
         Ok(Self {
             output,
             series,
             index,
             segment,
         })
+    }
+
+    /// The series' first free file from `index` on: a name taken since
+    /// (another recorder on the same series, a link planted) is skipped,
+    /// never overwritten.
+    fn next_in_series(
+        series: &Series,
+        mut index: u64,
+        output: &Output,
+    ) -> anyhow::Result<(Segment, u64)> {
+        for _ in 0..1000 {
+            let path = series.path(index);
+            match Segment::open(&path, Some(index)) {
+                Ok(file) => return Ok((Segment::create(file, &path, output, Some(index))?, index)),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    index = index.checked_add(1).ok_or_else(|| {
+                        anyhow::anyhow!("{}: no file number left", path.display())
+                    })?;
+                }
+                Err(e) => return Err(anyhow::anyhow!("creating {}: {e}", path.display())),
+            }
+        }
+        Err(anyhow::anyhow!(
+            "{}: 1000 file names of the series taken",
+            series.path(index).display()
+        ))
     }
 
     /// The file being written.
@@ -312,8 +372,12 @@ impl Writer {
     /// Finishes the current file and opens the next of the series, then
     /// keeps the directory within its budget.
     fn rotate(&mut self, series: &Series, out: &mut Written) -> anyhow::Result<()> {
-        self.index += 1;
-        let next = Segment::create(&series.path(self.index), &self.output, Some(self.index))?;
+        let from = self
+            .index
+            .checked_add(1)
+            .ok_or_else(|| anyhow::anyhow!("no file number left"))?;
+        let (next, index) = Self::next_in_series(series, from, &self.output)?;
+        self.index = index;
         let done = std::mem::replace(&mut self.segment, next);
         let path = done.finish(&[])?;
         tracing::info!(file = %path.display(), "recording file complete");
@@ -433,5 +497,49 @@ mod tests {
         let mut raw = Recordable::raw(&TrackList::default()).unwrap();
         raw.resize(size_of::<TrackList>() * 3, 1);
         assert!(decode::<TrackList>(&raw).is_err());
+    }
+}
+
+#[cfg(test)]
+mod series_tests {
+    use super::*;
+
+    fn output(path: PathBuf) -> Output {
+        Output {
+            path,
+            compression: Compression::Zstd,
+            limits: Limits {
+                max_bytes: Some(1 << 20),
+                ..Limits::default()
+            },
+            notes: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_series_never_overwrites_a_file_or_writes_through_a_link() {
+        let dir = std::env::temp_dir().join(format!("agv-series-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("run-0000.mcap"), b"an earlier run").unwrap();
+        let target = dir.join("precious");
+        std::fs::write(&target, b"precious").unwrap();
+        std::os::unix::fs::symlink(&target, dir.join("run-0001.mcap")).unwrap();
+        // A name near the end of the numbers: ignored, not wrapped to 0.
+        std::fs::write(dir.join("run-18446744073709551615.mcap"), b"").unwrap();
+        let first = Writer::create(output(dir.join("run.mcap"))).unwrap();
+        assert_eq!(first.path(), dir.join("run-0002.mcap"));
+        // A second recorder on the same series takes the next free name.
+        let second = Writer::create(output(dir.join("run.mcap"))).unwrap();
+        assert_eq!(second.path(), dir.join("run-0003.mcap"));
+        drop((first, second));
+        assert_eq!(
+            std::fs::read(dir.join("run-0000.mcap")).unwrap(),
+            b"an earlier run"
+        );
+        assert_eq!(std::fs::read(&target).unwrap(), b"precious");
+        // A directory is no output.
+        assert!(Writer::create(output(dir.clone())).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -227,11 +227,14 @@ fn open_taps<'a>(
     node: &'a Node<ipc::Service>,
     names: &[String],
 ) -> Result<(Vec<String>, Taps<'a>), crate::exit::Failure> {
-    let names: Vec<String> = if names.is_empty() {
+    let mut names: Vec<String> = if names.is_empty() {
         DEFAULT_TOPICS.iter().map(|s| (*s).to_owned()).collect()
     } else {
         names.to_vec()
     };
+    // A topic named twice is recorded once.
+    let mut seen = std::collections::HashSet::new();
+    names.retain(|n| seen.insert(n.clone()));
     let mut taps = Vec::new();
     for name in &names {
         let tap = topics::visit(name, OpenTap { node })
@@ -347,7 +350,8 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
     unsafe {
         libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
     }
-    let writer = file::Writer::create(output).map_err(exit::runtime)?;
+    // An output that cannot be created is a bad argument: nothing recorded.
+    let writer = file::Writer::create(output).map_err(exit::config)?;
     let first = writer.path().to_path_buf();
     let status = std::sync::Arc::new(file::WriterStatus::default());
     let (tx, rx) = crossbeam_channel::bounded::<Taken>(8192);
@@ -376,9 +380,11 @@ pub fn run(common: &Common, args: &RecordArgs) -> Outcome {
             );
         }
     }
+    // Those the budget has not deleted since.
     let files: Vec<String> = written
         .files
         .iter()
+        .filter(|f| f.exists())
         .map(|f| f.display().to_string())
         .collect();
     tracing::info!(

@@ -7,7 +7,7 @@
 use super::file::RECORDING_METADATA;
 use agv_shared::msg::Sample;
 use anyhow::{Context as _, anyhow};
-use mcap::read::Options;
+use mcap::sans_io::LinearReaderOptions;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -15,10 +15,17 @@ use std::path::Path;
 /// The first bytes of every MCAP file.
 const MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
+/// The longest record read, compressed or decompressed: a length beyond it
+/// is damage, not data (this recorder's chunks are 1 MiB; other writers'
+/// a few MiB). Without it a damaged length is an allocation of exabytes.
+const RECORD_LIMIT: usize = 256 << 20;
+
 /// A recording read into memory.
 pub struct Recording {
     bytes: Vec<u8>,
     complete: bool,
+    /// Whether the file had its footer (kept by [`Self::as_cut_short`]).
+    footer: bool,
 }
 
 /// A channel of a recording.
@@ -53,9 +60,9 @@ pub struct Recorded<'a> {
 pub struct Extent {
     /// Messages read.
     pub messages: u64,
-    /// Bytes of the file those messages' records end at: the rest (of a
-    /// file cut short) could not be read.
-    pub readable_bytes: u64,
+    /// The latest log time among them (the run's clock), ns: a file cut
+    /// short ends there.
+    pub last_log_ns: u64,
     /// Whether the file has its summary and footer.
     pub complete: bool,
 }
@@ -82,6 +89,12 @@ impl Recording {
     /// Reads `path`: a complete recording, or one cut short (see
     /// [`Self::complete`]).
     pub fn open(path: &Path) -> anyhow::Result<Self> {
+        let meta =
+            std::fs::metadata(path).with_context(|| format!("reading {}", path.display()))?;
+        if !meta.is_file() {
+            // A FIFO would block, a device (/dev/zero) never end.
+            return Err(anyhow!("{} is not a regular file", path.display()));
+        }
         let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
         Self::from_bytes(bytes).with_context(|| format!("{} is no MCAP file", path.display()))
     }
@@ -93,13 +106,31 @@ impl Recording {
         }
         let complete = mcap::read::footer(&bytes).is_ok()
             && mcap::read::Summary::read(&bytes).is_ok_and(|s| s.is_some());
-        Ok(Self { bytes, complete })
+        Ok(Self {
+            bytes,
+            complete,
+            footer: complete,
+        })
     }
 
     /// Whether the file has its summary and footer; without them, only
     /// its complete chunks are read.
     pub fn complete(&self) -> bool {
         self.complete
+    }
+
+    /// The same file read as if cut short: up to the first damaged or
+    /// incomplete chunk, without error (for recovering a damaged file).
+    pub fn as_cut_short(self) -> Self {
+        Self {
+            complete: false,
+            ..self
+        }
+    }
+
+    /// Whether the file had its footer when opened.
+    pub fn was_complete(&self) -> bool {
+        self.footer
     }
 
     /// Every message in file order, each handed to `visit`. A file cut
@@ -118,56 +149,31 @@ impl Recording {
     }
 
     /// Every message as the `mcap` crate reads it, as [`Self::for_each`].
+    /// A chunk's CRC is checked before any of its messages is handed on,
+    /// and no record longer than [`RECORD_LIMIT`] is read: a damaged file
+    /// is an error (complete) or ends the reading (cut short), never a
+    /// crash.
     pub fn read_messages(&self, mut visit: impl FnMut(&mcap::Message)) -> anyhow::Result<Extent> {
+        let options = LinearReaderOptions::default()
+            .with_skip_end_magic(!self.complete)
+            .with_prevalidate_chunk_crcs(true)
+            .with_record_length_limit(RECORD_LIMIT);
         let mut extent = Extent {
             complete: self.complete,
             ..Extent::default()
         };
-        for message in self.messages()? {
+        for message in mcap::io::MessageReader::new_with_options(&self.bytes[..], options) {
             let m = match message {
                 Ok(m) => m,
-                Err(e) if self.complete => return Err(e.into()),
+                Err(e) if self.complete => return Err(anyhow!("damaged: {e}")),
                 // Cut short: what follows is the part that was lost.
                 Err(_) => break,
             };
             visit(&m);
             extent.messages += 1;
+            extent.last_log_ns = extent.last_log_ns.max(m.log_time);
         }
-        extent.readable_bytes = if self.complete {
-            self.bytes.len() as u64
-        } else {
-            self.readable_bytes()
-        };
         Ok(extent)
-    }
-
-    fn messages(&self) -> mcap::McapResult<mcap::MessageStream<'_>> {
-        if self.complete {
-            mcap::MessageStream::new(&self.bytes)
-        } else {
-            // A chunk cut off or damaged ends the reading, it is not read
-            // as garbage.
-            mcap::MessageStream::new_with_options(
-                &self.bytes,
-                Options::IgnoreEndMagic | Options::ValidateChunkCrcs,
-            )
-        }
-    }
-
-    /// Where the last whole record of a cut-short file ends.
-    fn readable_bytes(&self) -> u64 {
-        let mut end = MAGIC.len() as u64;
-        let mut rest = &self.bytes[MAGIC.len()..];
-        // Each record: opcode (1), length (8, little-endian), body.
-        while rest.len() >= 9 {
-            let length = u64::from_le_bytes(rest[1..9].try_into().unwrap_or([0xff; 8]));
-            let Some(total) = length.checked_add(9).filter(|&t| t <= rest.len() as u64) else {
-                break;
-            };
-            end += total;
-            rest = &rest[total as usize..];
-        }
-        end
     }
 
     /// The exactly recorded samples of `topic`, in order, with their log
@@ -197,7 +203,10 @@ impl Recording {
         let records = if self.complete {
             mcap::read::LinearReader::new(&self.bytes)?
         } else {
-            mcap::read::LinearReader::new_with_options(&self.bytes, Options::IgnoreEndMagic.into())?
+            mcap::read::LinearReader::new_with_options(
+                &self.bytes,
+                mcap::read::Options::IgnoreEndMagic.into(),
+            )?
         };
         for record in records {
             match record {
@@ -233,10 +242,9 @@ impl Recording {
             summary.channels.values().map(|c| info(c)).collect()
         } else {
             let mut seen = BTreeMap::new();
-            for message in self.messages()? {
-                let Ok(m) = message else { break };
+            self.read_messages(|m| {
                 seen.entry(m.channel.id).or_insert_with(|| info(&m.channel));
-            }
+            })?;
             seen.into_values().collect()
         };
         out.sort_by(|a, b| a.topic.cmp(&b.topic));

@@ -61,7 +61,9 @@ impl Series {
             .strip_prefix(&self.stem)?
             .strip_prefix('-')?
             .strip_suffix(".mcap")?;
-        if digits.len() < 4 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        // At most 15 digits: a planted name near u64::MAX must not leave the
+        // series without numbers.
+        if !(4..=15).contains(&digits.len()) || !digits.bytes().all(|b| b.is_ascii_digit()) {
             return None;
         }
         digits.parse().ok()
@@ -92,7 +94,9 @@ impl Series {
     /// The index after the highest already in the directory: a recorder
     /// started again numbers on, it never overwrites an earlier run.
     pub fn next_index(&self) -> u64 {
-        self.existing().last().map_or(0, |(i, ..)| i + 1)
+        self.existing()
+            .last()
+            .map_or(0, |(i, ..)| i.saturating_add(1))
     }
 
     /// Deletes the oldest files of the series beyond `limits`' budget,

@@ -142,7 +142,8 @@ struct Recorded {
 
 impl Recorded {
     fn read(recording: &Recording) -> Result<Self, Failure> {
-        let runtime = |e: anyhow::Error| exit::runtime(e);
+        // What the file holds or lacks is the input's fault: exit 1.
+        let runtime = |e: anyhow::Error| exit::config(e);
         let scans = by_stamp(
             recording
                 .samples::<ScanFrame>("scan/front")
@@ -236,7 +237,7 @@ fn replay_tracker(
             rec.scans.get(&stamp),
             rec.poses.get(&recorded.pose_stamp_ns),
         ) else {
-            return Err(exit::runtime(anyhow!(
+            return Err(exit::config(anyhow!(
                 "the recording lacks the scan or pose of the track list at {:.3} s (samples lost while recording?)",
                 stamp as f64 * 1e-9
             )));
@@ -309,7 +310,7 @@ fn replay_planner(
             continue;
         }
         let missing = |what: &str| {
-            exit::runtime(anyhow!(
+            exit::config(anyhow!(
                 "the recording lacks the {what} of the drive command at {:.3} s (samples lost while recording?)",
                 now as f64 * 1e-9
             ))
@@ -385,6 +386,13 @@ pub fn compare(
     }
     let lists = replay_tracker(&rec, args, show, &mut out)?;
     replay_planner(&rec, args, &lists, show, &mut out)?;
+    if out.track_lists == 0 && out.commands == 0 {
+        // A pass with nothing compared would be no pass.
+        return Err(exit::config(anyhow!(
+            "nothing to compare: no track list or drive command after the {} s warm-up",
+            WARM_UP_NS / 1_000_000_000
+        )));
+    }
     Ok(out)
 }
 
@@ -398,7 +406,8 @@ pub fn run(args: &ReplayArgs) -> Outcome {
             .ok()
             .and_then(|m| m.get("scenario").map(PathBuf::from));
     }
-    let c = compare(&recording, &planner, args.show)?;
+    let c = compare(&recording, &planner, args.show)
+        .map_err(|f| f.context(format!("replaying {}", args.file.display())))?;
     if !recording.complete() {
         println!(
             "recording cut short: read up to its last complete chunk (agv record --recover makes a complete copy)"

@@ -174,7 +174,7 @@ pub struct LaunchSpec {
 impl LaunchSpec {
     /// Reads and checks `path`.
     pub fn load(path: &Path) -> Result<Self, LaunchError> {
-        let text = std::fs::read_to_string(path).map_err(|e| LaunchError {
+        let text = agv_shared::params::read_config_file(path).map_err(|e| LaunchError {
             file: path.to_owned(),
             key: "<file>".into(),
             reason: e.to_string(),

@@ -3,10 +3,11 @@
 //! speaks (or speaks slowly) delays nobody; at most [`MAX_HANDSHAKES`] run at
 //! once, and connections beyond that are closed at once.
 use crossbeam_channel::Sender;
+use std::io::{ErrorKind, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use tungstenite::WebSocket;
 use tungstenite::handshake::server::{Request, Response};
 use tungstenite::protocol::WebSocketConfig;
@@ -24,12 +25,90 @@ pub const MAX_HANDSHAKES: usize = 8;
 /// that, messages wait in the client's own queue (which drops the oldest).
 pub const SOCKET_BUFFER_BYTES: usize = 1 << 20;
 
+/// The largest message or frame a viewer may send: Foxglove's requests
+/// (subscribe, unsubscribe) are small JSON. Larger is refused, not held.
+pub const MAX_REQUEST_BYTES: usize = 64 << 10;
+
+/// A viewer's TCP stream, with a deadline while it handshakes: each read
+/// and write waits at most until then, so a client trickling a byte at a
+/// time cannot hold its handshake open past [`HANDSHAKE_TIMEOUT`].
+pub struct Conn {
+    pub stream: TcpStream,
+    deadline: Option<Instant>,
+}
+
+impl Conn {
+    /// A connection past its handshake: no deadline.
+    #[cfg(test)]
+    pub fn open(stream: TcpStream) -> Self {
+        Self {
+            stream,
+            deadline: None,
+        }
+    }
+
+    fn left(&self) -> std::io::Result<Option<Duration>> {
+        match self.deadline {
+            None => Ok(None),
+            Some(d) => match d.checked_duration_since(Instant::now()) {
+                Some(left) if !left.is_zero() => Ok(Some(left)),
+                _ => Err(std::io::Error::new(
+                    ErrorKind::TimedOut,
+                    "handshake deadline",
+                )),
+            },
+        }
+    }
+}
+
+impl Read for Conn {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if let Some(left) = self.left()? {
+            self.stream.set_read_timeout(Some(left))?;
+        }
+        self.stream.read(buf)
+    }
+}
+
+impl Write for Conn {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if let Some(left) = self.left()? {
+            self.stream.set_write_timeout(Some(left))?;
+        }
+        self.stream.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.stream.flush()
+    }
+}
+
+/// The socket settings every viewer gets.
+pub fn config() -> WebSocketConfig {
+    WebSocketConfig::default()
+        .max_write_buffer_size(SOCKET_BUFFER_BYTES)
+        .max_message_size(Some(MAX_REQUEST_BYTES))
+        .max_frame_size(Some(MAX_REQUEST_BYTES))
+}
+
 /// Accepts connections on `listener`, handing each completed WebSocket to
 /// `viewers`. Runs for the life of the process (blocked in `accept`).
-pub fn accept_forever(listener: TcpListener, viewers: Sender<WebSocket<TcpStream>>) {
+pub fn accept_forever(listener: TcpListener, viewers: Sender<WebSocket<Conn>>) {
     let pending = Arc::new(AtomicUsize::new(0));
+    let mut warned: Option<Instant> = None;
     for stream in listener.incoming() {
-        let Ok(stream) = stream else { continue };
+        let stream = match stream {
+            Ok(s) => s,
+            Err(e) => {
+                // Out of file descriptors (EMFILE) fails at once, every
+                // time: pause instead of spinning, and say so now and then.
+                if warned.is_none_or(|t| t.elapsed() > Duration::from_secs(10)) {
+                    tracing::warn!("accepting a viewer: {e}");
+                    warned = Some(Instant::now());
+                }
+                std::thread::sleep(Duration::from_millis(50));
+                continue;
+            }
+        };
         let peer = stream
             .peer_addr()
             .map(|p| p.to_string())
@@ -58,13 +137,14 @@ pub fn accept_forever(listener: TcpListener, viewers: Sender<WebSocket<TcpStream
     }
 }
 
-fn handshake(stream: TcpStream) -> anyhow::Result<WebSocket<TcpStream>> {
+fn handshake(stream: TcpStream) -> anyhow::Result<WebSocket<Conn>> {
     stream.set_nodelay(true)?;
-    stream.set_read_timeout(Some(HANDSHAKE_TIMEOUT))?;
-    stream.set_write_timeout(Some(HANDSHAKE_TIMEOUT))?;
-    let config = WebSocketConfig::default().max_write_buffer_size(SOCKET_BUFFER_BYTES);
-    let socket = tungstenite::accept_hdr_with_config(
+    let conn = Conn {
         stream,
+        deadline: Some(Instant::now() + HANDSHAKE_TIMEOUT),
+    };
+    let mut socket = tungstenite::accept_hdr_with_config(
+        conn,
         |request: &Request, mut response: Response| {
             let offered = request
                 .headers()
@@ -79,18 +159,28 @@ fn handshake(stream: TcpStream) -> anyhow::Result<WebSocket<TcpStream>> {
             }
             Ok(response)
         },
-        Some(config),
+        Some(config()),
     )
     .map_err(|e| match e {
         tungstenite::HandshakeError::Interrupted(_) => anyhow::anyhow!(
             "no WebSocket handshake within {} s",
             HANDSHAKE_TIMEOUT.as_secs_f64()
         ),
+        tungstenite::HandshakeError::Failure(tungstenite::Error::Io(e))
+            if e.kind() == ErrorKind::TimedOut || e.kind() == ErrorKind::WouldBlock =>
+        {
+            anyhow::anyhow!(
+                "no WebSocket handshake within {} s",
+                HANDSHAKE_TIMEOUT.as_secs_f64()
+            )
+        }
         tungstenite::HandshakeError::Failure(e) => anyhow::anyhow!("WebSocket handshake: {e}"),
     })?;
     // From now on the server thread polls it.
-    socket.get_ref().set_nonblocking(true)?;
-    socket.get_ref().set_read_timeout(None)?;
-    socket.get_ref().set_write_timeout(None)?;
+    let conn = socket.get_mut();
+    conn.deadline = None;
+    conn.stream.set_read_timeout(None)?;
+    conn.stream.set_write_timeout(None)?;
+    conn.stream.set_nonblocking(true)?;
     Ok(socket)
 }

@@ -3,17 +3,17 @@
 //! does not take waits in the queue, and a queue over its budget loses its
 //! oldest data messages (counted), never the server's memory. Control
 //! messages (server info, adverts) are never dropped.
+use super::accept::Conn;
 use serde_json::Value;
 use std::collections::{HashMap, VecDeque};
 use std::io::ErrorKind;
-use std::net::TcpStream;
 use tungstenite::{Message, WebSocket};
 
 /// Bytes of data messages a viewer's queue holds at most.
 pub const QUEUE_BYTES: usize = 4 << 20;
 
 pub struct Client {
-    pub socket: WebSocket<TcpStream>,
+    pub socket: WebSocket<Conn>,
     /// Subscription id by channel id.
     pub subscriptions: HashMap<u32, u32>,
     queue: VecDeque<Message>,
@@ -23,7 +23,7 @@ pub struct Client {
 }
 
 impl Client {
-    pub fn new(socket: WebSocket<TcpStream>) -> Self {
+    pub fn new(socket: WebSocket<Conn>) -> Self {
         Self {
             socket,
             subscriptions: HashMap::new(),
@@ -88,8 +88,8 @@ impl Client {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::net::TcpListener;
-    use tungstenite::protocol::{Role, WebSocketConfig};
+    use std::net::{TcpListener, TcpStream};
+    use tungstenite::protocol::Role;
 
     #[test]
     fn a_viewer_that_reads_nothing_costs_a_bounded_queue_and_loses_the_oldest() {
@@ -98,9 +98,8 @@ mod tests {
         let _peer = TcpStream::connect(listener.local_addr().unwrap()).unwrap();
         let (stream, _) = listener.accept().unwrap();
         stream.set_nonblocking(true).unwrap();
-        let config = WebSocketConfig::default()
-            .max_write_buffer_size(super::super::accept::SOCKET_BUFFER_BYTES);
-        let socket = WebSocket::from_raw_socket(stream, Role::Server, Some(config));
+        let config = super::super::accept::config();
+        let socket = WebSocket::from_raw_socket(Conn::open(stream), Role::Server, Some(config));
         let mut client = Client::new(socket);
         client.text(&serde_json::json!({"op": "serverInfo"}));
         // 64 MB offered: far more than the kernel's and tungstenite's

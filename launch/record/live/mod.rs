@@ -21,13 +21,14 @@ use super::{Taken, open_taps, pump};
 use crate::args::Common;
 use crate::context::Context;
 use crate::exit::{self, Outcome};
+use accept::Conn;
 use anyhow::Context as _;
 use clap::Args;
 use client::Client;
 use crossbeam_channel::Receiver;
 use serde_json::{Value, json};
 use std::collections::HashMap;
-use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::net::{SocketAddr, TcpListener};
 use std::time::{Duration, Instant};
 use tungstenite::{Message, WebSocket};
 
@@ -53,7 +54,7 @@ struct Channel {
 
 /// Reads what the client sent; false when it is gone.
 fn serve_requests(client: &mut Client, channels: &HashMap<String, Channel>) -> bool {
-    loop {
+    for _ in 0..REQUESTS_PER_TURN {
         match client.socket.read() {
             Ok(Message::Text(t)) => {
                 let Ok(request) = serde_json::from_str::<Value>(t.as_str()) else {
@@ -62,11 +63,15 @@ fn serve_requests(client: &mut Client, channels: &HashMap<String, Channel>) -> b
                 match request["op"].as_str() {
                     Some("subscribe") => {
                         for s in request["subscriptions"].as_array().into_iter().flatten() {
-                            if let (Some(id), Some(channel)) =
-                                (s["id"].as_u64(), s["channelId"].as_u64())
-                                && channels.values().any(|c| u64::from(c.id) == channel)
+                            // Ids are u32 in the protocol: larger ones are
+                            // refused, not wrapped onto another's.
+                            let id = s["id"].as_u64().and_then(|i| u32::try_from(i).ok());
+                            let channel =
+                                s["channelId"].as_u64().and_then(|c| u32::try_from(c).ok());
+                            if let (Some(id), Some(channel)) = (id, channel)
+                                && channels.values().any(|c| c.id == channel)
                             {
-                                client.subscriptions.insert(channel as u32, id as u32);
+                                client.subscriptions.insert(channel, id);
                             }
                         }
                     }
@@ -92,6 +97,8 @@ fn serve_requests(client: &mut Client, channels: &HashMap<String, Channel>) -> b
             Err(_) => return false,
         }
     }
+    // More waiting: read on the next turn.
+    true
 }
 
 /// How often a server on simulated time tells viewers the time.
@@ -105,19 +112,33 @@ fn server_info(sim_time: bool) -> Value {
            "metadata": {"agv_version": env!("CARGO_PKG_VERSION")}})
 }
 
-fn serve(viewers: Receiver<WebSocket<TcpStream>>, samples: Receiver<Taken>, sim_time: bool) {
+/// Viewers served at once; more are turned away after their handshake.
+pub const MAX_VIEWERS: usize = 16;
+
+/// Requests read from one viewer per turn: a client sending without pause
+/// must not keep the server from everyone else (or from stopping).
+const REQUESTS_PER_TURN: usize = 16;
+
+fn serve(viewers: Receiver<WebSocket<Conn>>, samples: Receiver<Taken>, sim_time: bool) {
     let mut clients: Vec<Client> = Vec::new();
     let mut channels: HashMap<String, Channel> = HashMap::new();
     let mut next_id = 1u32;
     let mut last_log_ns = 0u64;
     let mut time_sent = Instant::now();
     loop {
-        while let Ok(socket) = viewers.try_recv() {
+        while let Ok(mut socket) = viewers.try_recv() {
             let peer = socket
                 .get_ref()
+                .stream
                 .peer_addr()
                 .map(|p| p.to_string())
                 .unwrap_or_default();
+            if clients.len() >= MAX_VIEWERS {
+                tracing::warn!(%peer, "viewer refused: {MAX_VIEWERS} already connected");
+                let _ = socket.close(None);
+                let _ = socket.flush();
+                continue;
+            }
             let mut client = Client::new(socket);
             client.text(&server_info(sim_time));
             let adverts: Vec<&Value> = channels.values().map(|c| &c.advert).collect();

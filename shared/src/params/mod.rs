@@ -171,10 +171,31 @@ pub struct Params {
     pub nav200: Nav200Params,
 }
 
+/// The largest configuration file read (a params or scenario file is a
+/// few kB): a bigger one is a mistake.
+pub const MAX_CONFIG_BYTES: u64 = 16 << 20;
+
+/// The text of a configuration file: a regular file of at most
+/// [`MAX_CONFIG_BYTES`]. A FIFO would block the reader, a device
+/// (`/dev/zero`) never end.
+pub fn read_config_file(path: &Path) -> std::io::Result<String> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::other("not a regular file"));
+    }
+    if meta.len() > MAX_CONFIG_BYTES {
+        return Err(std::io::Error::other(format!(
+            "{} bytes; a configuration file has at most {MAX_CONFIG_BYTES}",
+            meta.len()
+        )));
+    }
+    std::fs::read_to_string(path)
+}
+
 impl Params {
     /// Reads and validates `path`.
     pub fn load(path: &Path) -> Result<Self, ParamsError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ParamsError {
+        let text = read_config_file(path).map_err(|e| ParamsError {
             file: path.to_owned(),
             key: "<file>".into(),
             reason: e.to_string(),

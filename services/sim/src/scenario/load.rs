@@ -9,13 +9,13 @@ use super::validate::{
     values,
 };
 use crate::scenario_check;
-use agv_shared::params::locate_toml_error;
+use agv_shared::params::{locate_toml_error, read_config_file};
 use std::path::Path;
 
 impl Scenario {
     /// Reads and validates `path`.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        let text = read_config_file(path).map_err(|e| ScenarioError {
             file: path.to_owned(),
             key: "<file>".into(),
             reason: e.to_string(),

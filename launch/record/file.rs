@@ -302,6 +302,19 @@ impl Segment {
     }
 }
 
+/// `e` with its causes (the OS error behind an MCAP write error: "No space
+/// left on device").
+fn with_causes(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        out.push_str(": ");
+        out.push_str(&c.to_string());
+        cause = c.source();
+    }
+    out
+}
+
 /// The recording being written: the file open, or the series' current
 /// file.
 pub struct Writer {
@@ -425,9 +438,10 @@ impl Writer {
                     // Dropping the writer tries to finish the file; on a
                     // full disk that fails too, and the complete chunks
                     // stay readable (`agv record --recover`).
+                    let why = with_causes(&e);
                     fail(
                         &mut out,
-                        format!("writing {}: {e}", self.segment.path.display()),
+                        format!("writing {}: {why}", self.segment.path.display()),
                     );
                     out.not_written += 1;
                 }

@@ -264,6 +264,11 @@ fn on_simulated_time_the_view_stamps_on_it_and_offers_the_time() {
             let monotonic = agv_shared::clock::MonotonicClock::now_ns();
             eprintln!("time {time} ns, host monotonic {monotonic} ns");
             assert!(time > 0 && time < 120_000_000_000, "{time}");
+            // Not the host's clock, which ran through this test's build.
+            assert!(
+                time + 60_000_000_000 < monotonic,
+                "{time} against {monotonic}"
+            );
             break;
         }
     }

@@ -226,6 +226,10 @@ pub fn check(d: &TestDomain, file: &Path, report: &Report) {
         replay.stdout,
         replay.stderr
     );
+    // A recording from the start is compared whole, bit for bit.
+    for lenient in ["mid-run", "skipped", "cut short"] {
+        assert!(!replay.stdout.contains(lenient), "{}", replay.stdout);
+    }
     let as_recorded = |line: &str| {
         // "planner: N of N drive commands as recorded"
         let words: Vec<&str> = line.split_whitespace().collect();

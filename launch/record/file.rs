@@ -20,12 +20,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant, SystemTime};
 
-pub use super::recording::{ChannelInfo, Extent, Recorded, Recording, decode};
+pub use super::recording::{
+    ChannelInfo, Extent, RECORDER_METADATA, RECORDING_METADATA, Recorded, Recording, decode,
+};
 
-/// The metadata record naming the run.
-pub const RECORDING_METADATA: &str = "agv.recording";
-/// The metadata record with the recorder's counters.
-pub const RECORDER_METADATA: &str = "agv.recorder";
 /// Message encoding of the exact channels.
 pub const RAW_ENCODING: &str = "postcard";
 
@@ -302,6 +300,14 @@ impl Segment {
     }
 }
 
+/// Deletes the series' files beyond the budget, never `current`, and says
+/// which.
+fn prune(series: &Series, limits: &Limits, current: &Path) {
+    for gone in series.prune(limits, current, SystemTime::now()) {
+        tracing::info!(file = %gone.display(), "deleted: beyond the recording budget");
+    }
+}
+
 /// `e` with its causes (the OS error behind an MCAP write error: "No space
 /// left on device").
 fn with_causes(e: &dyn std::error::Error) -> String {
@@ -336,7 +342,13 @@ impl Writer {
         }
         let series = output.limits.splits().then(|| Series::new(&output.path));
         let (segment, index) = match &series {
-            Some(s) => Self::next_in_series(s, s.next_index(), &output)?,
+            Some(s) => {
+                let first = Self::next_in_series(s, s.next_index(), &output)?;
+                // A recorder that never fills a file (a vehicle switched
+                // off every evening) still keeps the budget: at each start.
+                prune(s, &output.limits, &first.0.path);
+                first
+            }
             None => {
                 let file = Segment::open(&output.path, None)
                     .with_context(|| format!("creating {}", output.path.display()))?;
@@ -389,15 +401,16 @@ impl Writer {
             .index
             .checked_add(1)
             .ok_or_else(|| anyhow::anyhow!("no file number left"))?;
+        // Room first: on a disk the budget keeps from filling, the next
+        // file must fit.
+        prune(series, &self.output.limits, &self.segment.path);
         let (next, index) = Self::next_in_series(series, from, &self.output)?;
         self.index = index;
         let done = std::mem::replace(&mut self.segment, next);
         let path = done.finish(&[])?;
         tracing::info!(file = %path.display(), "recording file complete");
         out.files.push(path);
-        for gone in series.prune(&self.output.limits, &self.segment.path, SystemTime::now()) {
-            tracing::info!(file = %gone.display(), "deleted: beyond the recording budget");
-        }
+        prune(series, &self.output.limits, &self.segment.path);
         Ok(())
     }
 

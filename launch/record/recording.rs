@@ -4,13 +4,17 @@
 //! recorder killed, the disk full, the power gone) is read from the start,
 //! chunk by chunk, up to the first record that is cut off or fails its CRC:
 //! every complete chunk's messages are there, the rest is reported lost.
-use super::file::RECORDING_METADATA;
 use agv_shared::msg::Sample;
 use anyhow::{Context as _, anyhow};
 use mcap::sans_io::LinearReaderOptions;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use std::path::Path;
+
+/// The metadata record naming the run.
+pub const RECORDING_METADATA: &str = "agv.recording";
+/// The metadata record with the recorder's counters.
+pub const RECORDER_METADATA: &str = "agv.recorder";
 
 /// The first bytes of every MCAP file.
 const MAGIC: &[u8] = b"\x89MCAP0\r\n";
@@ -184,12 +188,24 @@ impl Recording {
     ) -> anyhow::Result<Vec<(u64, T)>> {
         let mut out = Vec::new();
         let mut failure = None;
-        self.for_each(|m| {
-            if m.topic == topic && failure.is_none() {
-                match decode::<T>(m.data) {
-                    Ok(sample) => out.push((m.log_ns, sample)),
-                    Err(e) => failure = Some(anyhow!("{topic}: undecodable sample: {e}")),
-                }
+        self.read_messages(|m| {
+            if m.channel.topic != topic || failure.is_some() {
+                return;
+            }
+            // The channel names its sample type: another layout (an older
+            // version) would decode as garbage, or as zeros once padded.
+            let recorded = m.channel.metadata.get("type_name").map(String::as_str);
+            if recorded != Some(T::TYPE_NAME) {
+                failure = Some(anyhow!(
+                    "{topic}: recorded as {}, not {}",
+                    recorded.unwrap_or("an unnamed type"),
+                    T::TYPE_NAME
+                ));
+                return;
+            }
+            match decode::<T>(&m.data) {
+                Ok(sample) => out.push((m.log_time, sample)),
+                Err(e) => failure = Some(anyhow!("{topic}: undecodable sample: {e}")),
             }
         })?;
         failure.map_or(Ok(out), Err)

@@ -56,7 +56,7 @@ pub struct Comparison {
     /// drive command is not its service's first): the replayed tracker and
     /// planner then start without the history before it, so outputs in
     /// the first [`WARM_UP_NS`] are replayed but not compared, and track
-    /// ids and ages (counted from that history) are not compared.
+    /// ids (counted from that history) are not compared.
     pub mid_run: bool,
     /// Tracks of a mid-run recording compared within tolerances, not to
     /// the bit: they began before the recording.
@@ -178,7 +178,8 @@ impl Recorded {
             poses_from: first_stamp(&poses),
             goals_from: first_stamp(&goals),
             lists_from,
-            compare_from: lists_from,
+            // From the start unless the recording starts mid-run.
+            compare_from: 0,
             scans,
             poses,
             goals,
@@ -191,10 +192,13 @@ impl Recorded {
     /// drive command is not its service's first (sequence numbers start at
     /// 0).
     fn mid_run(&self) -> bool {
+        // The planner's own commands: an operator's (`agv drive`) come from
+        // another publisher with sequence numbers of its own.
         self.lists.first().is_some_and(|(_, l)| l.header.seq != 0)
             || self
                 .commands
-                .first()
+                .iter()
+                .find(|(_, c)| c.origin() == CommandOrigin::Planner)
                 .is_some_and(|(_, c)| c.header.seq != 0)
     }
 }
@@ -206,9 +210,17 @@ fn note(out: &mut Comparison, show: usize, text: String) {
     }
 }
 
-/// The replayed track lists by stamp, and the stamps of those skipped
-/// (their scan or pose precedes the recording).
-type ReplayedLists = (HashMap<u64, Box<TrackList>>, HashSet<u64>);
+/// What the tracker pass produced for the planner pass.
+struct ReplayedLists {
+    /// The replayed track lists by stamp.
+    lists: HashMap<u64, Box<TrackList>>,
+    /// Stamps of the lists skipped: their scan or pose precedes the
+    /// recording.
+    skipped: HashSet<u64>,
+    /// Stamps of the lists the tracker no longer produces (a difference
+    /// already counted).
+    failed: HashSet<u64>,
+}
 
 /// The tracker node, list by list: each recorded list names its scan and
 /// pose; its lists feed the planner, so a tracker change reaches the drive
@@ -226,6 +238,7 @@ fn replay_tracker(
     let mut tracker = crate::services::tracker::tracker_node(&tracker_args)?;
     let mut replayed = HashMap::new();
     let mut skipped = HashSet::new();
+    let mut failed = HashSet::new();
     for (_, recorded) in &rec.lists {
         let stamp = recorded.header.stamp_ns;
         if stamp < rec.scans_from || recorded.pose_stamp_ns < rec.poses_from {
@@ -247,8 +260,12 @@ fn replay_tracker(
         out.track_lists += usize::from(compared);
         let list = match tracker.on_scan(scan) {
             Ok(list) => Box::new(*list),
-            Err(_) if !compared => continue,
+            Err(_) if !compared => {
+                failed.insert(stamp);
+                continue;
+            }
             Err(why) => {
+                failed.insert(stamp);
                 out.track_lists_differing += 1;
                 let text = format!(
                     "tracks at {:.3} s: recorded, none now ({why:?})",
@@ -276,7 +293,11 @@ fn replay_tracker(
         }
         replayed.insert(stamp, list);
     }
-    Ok((replayed, skipped))
+    Ok(ReplayedLists {
+        lists: replayed,
+        skipped,
+        failed,
+    })
 }
 
 /// The planner node, decision by decision: each recorded command names the
@@ -285,7 +306,7 @@ fn replay_tracker(
 fn replay_planner(
     rec: &Recorded,
     args: &PlannerArgs,
-    (lists, skipped_lists): &ReplayedLists,
+    tracked: &ReplayedLists,
     show: usize,
     out: &mut Comparison,
 ) -> Result<(), Failure> {
@@ -304,7 +325,7 @@ fn replay_planner(
             || (wanted(inputs::POSE) && recorded.pose_stamp_ns < rec.poses_from)
             || (wanted(inputs::TRACKS)
                 && (recorded.tracks_stamp_ns < rec.lists_from
-                    || skipped_lists.contains(&recorded.tracks_stamp_ns)));
+                    || tracked.skipped.contains(&recorded.tracks_stamp_ns)));
         if before_the_recording {
             out.skipped += 1;
             continue;
@@ -342,9 +363,23 @@ fn replay_planner(
         if let Some(pose) = pose {
             planner.on_pose(pose);
         }
+        if wanted(inputs::TRACKS) && tracked.failed.contains(&recorded.tracks_stamp_ns) {
+            // Decided on a list the tracker no longer makes: a difference
+            // (once comparing), not a gap in the file.
+            if now >= rec.compare_from {
+                out.commands += 1;
+                out.commands_differing += 1;
+                let text = format!(
+                    "drive command at {:.3} s: decided on a track list the tracker no longer makes",
+                    now as f64 * 1e-9
+                );
+                note(out, show, text);
+            }
+            continue;
+        }
         let list = recorded_input(
             wanted(inputs::TRACKS),
-            lists,
+            &tracked.lists,
             recorded.tracks_stamp_ns,
             || missing("track list"),
         )?;
@@ -386,10 +421,15 @@ pub fn compare(
     }
     let lists = replay_tracker(&rec, args, show, &mut out)?;
     replay_planner(&rec, args, &lists, show, &mut out)?;
-    if out.track_lists == 0 && out.commands == 0 {
+    if out.track_lists == 0 || out.commands == 0 {
         // A pass with nothing compared would be no pass.
         return Err(exit::config(anyhow!(
-            "nothing to compare: no track list or drive command after the {} s warm-up",
+            "nothing to compare: {} track lists and {} drive commands ({} decisions made on \
+             samples before the recording, e.g. a goal sent before it started; {} s warm-up \
+             if it starts mid-run)",
+            out.track_lists,
+            out.commands,
+            out.skipped,
             WARM_UP_NS / 1_000_000_000
         )));
     }
@@ -416,8 +456,8 @@ pub fn run(args: &ReplayArgs) -> Outcome {
     if c.mid_run {
         println!(
             "recording starts mid-run: {} decisions made on inputs before it skipped; \
-             the first {} s fed but not compared; track ids and ages not compared, and {} \
-             tracks older than the recording compared within {} m and {} m/s ({} beyond)",
+             the first {} s fed but not compared; track ids not compared, and {} tracks \
+             older than the recording compared within {} m and {} m/s ({} beyond)",
             c.skipped,
             WARM_UP_NS / 1_000_000_000,
             c.approximate,
@@ -443,6 +483,15 @@ pub fn run(args: &ReplayArgs) -> Outcome {
     );
     for d in &c.differences {
         println!("  differs: {d}");
+    }
+    // Old tracks within tolerance but for a state change a scan apart are
+    // expected; more than one in a hundred is a difference.
+    if c.approximate_off * 100 > c.approximate {
+        return Err(Failure::Runtime(anyhow!(
+            "{} of {} tracks older than the recording beyond the tolerances",
+            c.approximate_off,
+            c.approximate
+        )));
     }
     if c.track_lists_differing + c.commands_differing > 0 {
         return Err(Failure::Runtime(anyhow!(

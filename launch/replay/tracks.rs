@@ -14,15 +14,13 @@ fn older_than_the_recording(recorded: &Track, elapsed_s: f64) -> bool {
     f64::from(recorded.age_s) > elapsed_s + 0.5
 }
 
-/// A replayed track against its recorded self, both without id and age
-/// (counted from the tracker's start); within the tolerances if it began
-/// before the recording.
+/// A replayed track against its recorded self without its id (counted
+/// from the tracker's start): bit for bit, or within the tolerances (state,
+/// class, position, velocity, extent) if it began before the recording.
 fn same_track(replayed: &Track, recorded: &Track, history: bool) -> bool {
-    let strip = |t: &Track| Track {
-        id: 0,
-        age_s: 0.0,
-        ..*t
-    };
+    // Ids count from the tracker's start; a track born inside the file
+    // has the same birth, and so the same age, in both.
+    let strip = |t: &Track| Track { id: 0, ..*t };
     if !history {
         return strip(replayed) == strip(recorded);
     }
@@ -44,7 +42,7 @@ fn same_track(replayed: &Track, recorded: &Track, history: bool) -> bool {
 
 /// A replayed track list against the recorded one: bit for bit, or for a
 /// mid-run recording (`mid_run`: the list `elapsed_s` after its first)
-/// without ids and ages, tracks older than the recording within tolerances.
+/// without ids, tracks older than the recording within tolerances.
 /// Returns whether they are the same, how many tracks were compared within
 /// tolerances, and how many of those were not within them.
 pub fn same_tracks(

@@ -108,9 +108,10 @@ pub fn check_mid_run(d: &TestDomain, file: &Path, skip_s: f64) {
         }
         w.finish().unwrap();
     }
-    let (stdout, [(lists, all_lists), _]) = replay(d, &mid);
+    let (stdout, [(lists, all_lists), (commands, all_commands)]) = replay(d, &mid);
     eprintln!("mid-run from {skip_s} s: {stdout}");
     assert!(stdout.contains("recording starts mid-run"), "{stdout}");
     assert!(lists > 1000 && lists == all_lists, "{stdout}");
+    assert!(commands > 1000 && commands == all_commands, "{stdout}");
     std::fs::remove_file(&mid).unwrap();
 }

@@ -18,7 +18,9 @@ fn test_dir(d: &TestDomain, what: &str) -> PathBuf {
 
 /// Starts `agv record` with `args` and waits until it beats.
 fn start_recorder(d: &mut TestDomain, args: &[&str]) -> u32 {
-    let mut all = vec!["record"];
+    // On the launch's simulated clock, as its own recorder is: the
+    // files' log times are then the mission's.
+    let mut all = vec!["--clock", "sim", "record"];
     all.extend_from_slice(args);
     let recorder = d.spawn(&all);
     d.wait_for_presence("scan/front", 0, 1);
@@ -64,16 +66,22 @@ fn recording_splits_into_complete_files_within_the_budget() {
             "1d",
         ],
     );
+    // The earlier run's file is past the age budget: deleted at the start,
+    // before any file is full.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    while dir.join("run-0000.mcap").exists() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the old file was kept"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
     let launched = launch_scenario(&d, "launch-short", "4", &[]);
     let status = d.signal_and_reap(pid, libc::SIGINT);
     assert!(status.success(), "recorder: {status:?}");
 
     let files = series(&dir);
     eprintln!("{} files kept: {files:?}", files.len());
-    assert!(
-        !files.contains(&dir.join("run-0000.mcap")),
-        "the old file stays"
-    );
     assert!(files.len() >= 3, "{files:?}");
     let total: u64 = files
         .iter()
@@ -179,7 +187,10 @@ fn a_full_disk_stops_the_recording_not_the_vehicle() {
     } else {
         eprintln!("no tmpfs (not root?): RLIMIT_FSIZE instead");
         let limit = format!("--fsize={DISK_BYTES}");
-        let child = d.spawn_under(&["prlimit", &limit], &["record", "-o", &output_arg]);
+        let child = d.spawn_under(
+            &["prlimit", &limit],
+            &["--clock", "sim", "record", "-o", &output_arg],
+        );
         d.wait_for_presence("scan/front", 0, 1);
         child.pid
     };

@@ -1,6 +1,6 @@
 //! A track list as a `foxglove.SceneUpdate`: per track a cylinder coloured
 //! by class, a velocity arrow and a label; the footprint on `base_link`.
-use super::{FOOTPRINT_RADIUS_M, View, pose, quaternion_z, time, view};
+use super::json::{FOOTPRINT_RADIUS_M, View, pose, quaternion_z, time, view};
 use agv_shared::msg::{Track, TrackClass, TrackList, TrackState};
 use serde_json::{Map, Value, json};
 

@@ -28,8 +28,7 @@ pub fn pose(x: f64, y: f64, yaw: f64) -> Value {
     json!({"position": {"x": x, "y": y, "z": 0.0}, "orientation": quaternion_z(yaw)})
 }
 
-pub fn view(channel: &str, schema: &'static str, message: &Value) -> View {
-    let mut message = message.clone();
+pub fn view(channel: &str, schema: &'static str, mut message: Value) -> View {
     compact(&mut message);
     View {
         channel: channel.to_owned(),
@@ -72,7 +71,7 @@ mod tests {
         let message = json!({"range": f64::from(3.457_f32), "x": 12.345_678_901_234_5,
                              "n": 7, "zero": 0.0, "tiny": 1.234_567_890_123e-9});
         let written: Value =
-            serde_json::from_slice(&view("/t", "agv::T.v1", &message).data).unwrap();
+            serde_json::from_slice(&view("/t", "agv::T.v1", message).data).unwrap();
         assert_eq!(written["range"].to_string(), "3.457");
         assert_eq!(written["x"].to_string(), "12.3456789");
         assert_eq!(written["n"].to_string(), "7");

@@ -28,7 +28,7 @@ fn pose_in_frame(channel: &str, stamp_ns: u64, x: f64, y: f64, yaw: f64) -> View
     view(
         channel,
         "foxglove.PoseInFrame",
-        &json!({"timestamp": time(stamp_ns), "frame_id": "world", "pose": pose(x, y, yaw)}),
+        json!({"timestamp": time(stamp_ns), "frame_id": "world", "pose": pose(x, y, yaw)}),
     )
 }
 
@@ -36,7 +36,7 @@ fn transform(stamp_ns: u64, parent: &str, child: &str, x: f64, y: f64, yaw: f64)
     view(
         "/tf",
         "foxglove.FrameTransform",
-        &json!({
+        json!({
             "timestamp": time(stamp_ns),
             "parent_frame_id": parent,
             "child_frame_id": child,
@@ -57,7 +57,7 @@ fn laser_scan(scan: &ScanFrame) -> View {
     view(
         "/scan",
         "foxglove.LaserScan",
-        &json!({
+        json!({
             "timestamp": time(scan.header.stamp_ns),
             "frame_id": "laser",
             "pose": pose(0.0, 0.0, 0.0),
@@ -173,7 +173,7 @@ pub fn views(
     out.push(view(
         &plain_channel(topic),
         type_name,
-        &plain::trimmed(plain_fields(sample, sample_json)),
+        plain::trimmed(plain_fields(sample, sample_json)),
     ));
     out
 }

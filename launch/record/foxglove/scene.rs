@@ -123,6 +123,6 @@ pub fn scene(list: &TrackList) -> View {
     view(
         "/tracks",
         "foxglove.SceneUpdate",
-        &json!({"deletions": [], "entities": entities}),
+        json!({"deletions": [], "entities": entities}),
     )
 }
